@@ -1,0 +1,1 @@
+gei_library(gei_core SOURCES Error.cpp SimTime.cpp)
