@@ -1,0 +1,40 @@
+#pragma once
+// What the house expects (forecast) and what then happens (actual) for its load and PV.
+// Forecast = the day profile scaled by the house's size; actual = forecast x (1 + e) with
+// e a seeded error, deterministic from (seed, house_id, time, channel), so tracking is
+// tested against a world that does not follow the plan exactly. Weather is taken as
+// forecast perfectly (the TMY3 day is both).
+#include <cstdint>
+
+#include "common/core/SimTime.h"
+#include "gei_agent/house/DayProfiles.h"
+#include "gei_agent/house/HouseParams.h"
+
+namespace gei::house {
+
+struct ForecastErrorSpec {
+  double load_frac = 0.05;  // actual load within +-5 % of forecast (uniform)
+  double pv_frac = 0.05;    // actual PV within +-5 % of forecast (uniform)
+};
+
+// Seeded error in [-amplitude, amplitude]; channel 0 = load, 1 = PV.
+double forecastErrorFrac(std::uint64_t seed, int house_id, SimSeconds t_s, int channel, double amplitude);
+
+// Non-HVAC load of the interval containing t, kW (the paper's P~load when forecast).
+double loadKw(const HouseParams& p, const DayProfiles& d, SimSeconds t_s, bool forecast, std::uint64_t seed,
+              const ForecastErrorSpec& err = {});
+// Available PV of the interval containing t, kW AC (the paper's P~PV when forecast).
+double pvKw(const HouseParams& p, const DayProfiles& d, SimSeconds t_s, bool forecast, std::uint64_t seed,
+            const ForecastErrorSpec& err = {});
+
+// The passive house (no GEI) is a plain load: its meter reading is its actual load, its
+// range the degenerate [forecast, forecast].
+double passiveLoadKw(const HouseParams& p, const DayProfiles& d, SimSeconds t_s, bool forecast,
+                     std::uint64_t seed, const ForecastErrorSpec& err = {});
+
+// Reactive power convention for every house: the load and the HVAC draw at the house's
+// power factor (0.95 lagging by default, Q > 0 consumed); PV and battery inverters run at
+// unity power factor. So q_kvar = tan(acos(pf)) * (P_load + P_hvac).
+double reactiveKvar(const HouseParams& p, double load_kw, double hvac_kw);
+
+}  // namespace gei::house
