@@ -1,0 +1,78 @@
+#include "common/dds/Participant.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+
+#include <mutex>
+#include <stdexcept>
+
+namespace gei::dds {
+
+using namespace eprosima::fastdds::dds;
+
+namespace {
+// Profiles are process-wide in Fast DDS; load the file once.
+void loadProfilesOnce(const std::string& file) {
+  static std::mutex mutex;
+  static std::string loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (loaded == file) return;
+  if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("cannot load DDS QoS profiles from '" + file +
+                             "' (expected a Fast DDS XML profiles file)");
+  }
+  loaded = file;
+}
+}  // namespace
+
+Participant::Participant(const ParticipantOptions& options) : name_(options.name) {
+  loadProfilesOnce(options.qos_file);
+  auto* factory = DomainParticipantFactory::get_instance();
+  DomainParticipantQos qos = factory->get_default_participant_qos();
+  qos.name(options.name);
+  participant_ = factory->create_participant(static_cast<DomainId_t>(options.domain_id), qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("cannot create DDS participant '" + options.name + "' on domain " +
+                             std::to_string(options.domain_id));
+  }
+  publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    participant_->delete_contained_entities();
+    factory->delete_participant(participant_);
+    throw std::runtime_error("cannot create publisher/subscriber for '" + options.name + "'");
+  }
+}
+
+Participant::~Participant() {
+  // Conditions belong to readers that are deleted below; empty the WaitSet first.
+  std::vector<Condition*> attached;
+  waitset_.get_conditions(attached);
+  for (auto* c : attached) waitset_.detach_condition(*c);
+  participant_->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+Topic& Participant::registerTopic(const std::string& topic_name, TypeSupport& type) {
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("cannot register DDS type for topic " + topic_name);
+  }
+  Topic* t = participant_->create_topic(topic_name, type.get_type_name(), TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw std::runtime_error("cannot create DDS topic " + topic_name);
+  topics_[topic_name] = t;
+  return *t;
+}
+
+void Participant::attach(Condition& condition) { waitset_.attach_condition(condition); }
+void Participant::detach(Condition& condition) { waitset_.detach_condition(condition); }
+
+bool Participant::waitForData(std::chrono::milliseconds timeout) {
+  ConditionSeq active;
+  const auto ms = timeout.count();
+  eprosima::fastrtps::Duration_t d(static_cast<int32_t>(ms / 1000),
+                                   static_cast<uint32_t>((ms % 1000) * 1000000));
+  return waitset_.wait(active, d) == ReturnCode_t::RETCODE_OK && !active.empty();
+}
+
+}  // namespace gei::dds

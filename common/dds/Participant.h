@@ -1,0 +1,66 @@
+#pragma once
+// RAII owner of one DomainParticipant with its publisher, subscriber, topics and a
+// WaitSet. Entities are created in DCPS order from the XML QoS profiles
+// (data/dds/gei_qos.xml) and destroyed in reverse order (contained entities, then
+// the participant), which avoids Fast DDS's segfault-at-exit.
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <chrono>
+#include <map>
+#include <memory>
+#include <string>
+
+namespace gei::dds {
+
+struct ParticipantOptions {
+  int domain_id = 0;
+  std::string name;      // shown in discovery; also this node's StepDone key
+  std::string qos_file;  // XML profiles; loaded once per process
+};
+
+class Participant {
+ public:
+  // Throws std::runtime_error naming what failed (profile file, participant creation).
+  explicit Participant(const ParticipantOptions& options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  const std::string& name() const { return name_; }
+  eprosima::fastdds::dds::DomainParticipant& domain() { return *participant_; }
+  eprosima::fastdds::dds::Publisher& publisher() { return *publisher_; }
+  eprosima::fastdds::dds::Subscriber& subscriber() { return *subscriber_; }
+
+  // The topic named after its type (one topic per type), registered on first use.
+  template <class PubSubType>
+  eprosima::fastdds::dds::Topic& topic(const std::string& topic_name) {
+    auto it = topics_.find(topic_name);
+    if (it != topics_.end()) return *it->second;
+    eprosima::fastdds::dds::TypeSupport type(new PubSubType());
+    return registerTopic(topic_name, type);
+  }
+
+  // Readers attach their status condition here; waitForData() wakes on any.
+  void attach(eprosima::fastdds::dds::Condition& condition);
+  void detach(eprosima::fastdds::dds::Condition& condition);
+  // Blocks until a reader has data or the timeout passes. Returns true on data.
+  bool waitForData(std::chrono::milliseconds timeout);
+
+ private:
+  eprosima::fastdds::dds::Topic& registerTopic(const std::string& topic_name,
+                                               eprosima::fastdds::dds::TypeSupport& type);
+
+  std::string name_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  eprosima::fastdds::dds::WaitSet waitset_;
+};
+
+}  // namespace gei::dds

@@ -1,0 +1,52 @@
+#include "common/lockstep/StepBarrier.h"
+
+namespace gei::lockstep {
+
+void StepBarrier::begin(int step, int phase, std::vector<std::string> expected, bool needs_sample,
+                        Clock::time_point deadline) {
+  step_ = step;
+  phase_ = phase;
+  needs_sample_ = needs_sample;
+  deadline_ = deadline;
+  expected_ = std::set<std::string>(expected.begin(), expected.end());
+  done_.clear();
+  sampled_.clear();
+  failed_.clear();
+}
+
+bool StepBarrier::stepDone(const std::string& participant, int step, int phase, bool ok) {
+  if (step != step_ || phase != phase_ || !expected_.count(participant)) return false;
+  done_.insert(participant);
+  if (!ok) failed_.insert(participant);
+  return true;
+}
+
+bool StepBarrier::sample(const std::string& participant, int step) {
+  if (step != step_ || !needs_sample_ || !expected_.count(participant)) return false;
+  sampled_.insert(participant);
+  return true;
+}
+
+StepBarrier::State StepBarrier::poll(Clock::time_point now) const {
+  if (missing().empty()) return State::kComplete;
+  return now >= deadline_ ? State::kTimedOut : State::kWaiting;
+}
+
+std::vector<Missing> StepBarrier::missing() const {
+  std::vector<Missing> out;
+  for (const auto& p : expected_) {
+    const bool done = done_.count(p) > 0;
+    const bool sampled = !needs_sample_ || sampled_.count(p) > 0;
+    if (done && sampled) continue;
+    if (!done && !sampled) out.push_back({p, "no StepDone and no sample"});
+    else if (!done) out.push_back({p, "sample but no StepDone"});
+    else out.push_back({p, "StepDone but no sample"});
+  }
+  return out;
+}
+
+std::vector<std::string> StepBarrier::failed() const {
+  return {failed_.begin(), failed_.end()};
+}
+
+}  // namespace gei::lockstep

@@ -1,0 +1,117 @@
+#pragma once
+// The scenario: everything a run needs that is not private to a house. Parsed from
+// YAML into typed structs; defaults and bounds live in ScenarioLoader.cpp only.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/core/SimTime.h"
+
+namespace gei::scenario {
+
+enum class SwitchType { kEsw, kSsw };
+enum class ControllerKind { kGreedy, kMpc };
+
+struct SwitchSpec {
+  std::string name;
+  std::string from_bus;
+  std::string to_bus;
+  SwitchType type = SwitchType::kEsw;
+  int block_a = -1;  // index into Scenario::blocks of from_bus's block (derived)
+  int block_b = -1;  // ... and of to_bus's block
+};
+
+struct BlockSpec {
+  std::string name;
+  std::vector<std::string> buses;
+};
+
+struct GfmSpec {
+  std::string name;
+  std::string bus;
+  int block = -1;  // derived
+  double s_rated_kva = 0;
+  double e_max_kwh = 0;
+  double soc_initial = 0;
+  double soc_min = 0;
+  double inertia_h_s = 0;
+  double damping_pu = 0;
+  double droop_pu = 0;
+  double governor_tau_s = 0;
+  double v_ref_pu = 1.0;
+};
+
+struct PvSpec {
+  std::string name;
+  std::string bus;
+  int block = -1;  // derived
+  double p_rated_kw = 0;
+};
+
+struct HouseSpec {
+  int id = 0;
+  std::string bus;
+  std::vector<int> phases;  // 1, 2, 3
+  int block = -1;           // derived
+};
+
+struct TgSpec {
+  std::string bus;
+  int block = -1;  // derived
+  double s_rated_kva = 0;
+  SimSeconds returns_at_s = 0;
+};
+
+struct Limits {
+  double frequency_min_hz = 59.5;
+  double frequency_max_hz = 60.5;
+  double qss_max_deviation_hz = 0.5;
+  double nadir_max_deviation_hz = 0.5;
+  double rocof_hz_per_s = 2.0;
+  double voltage_min_pu = 0.95;
+  double voltage_max_pu = 1.05;
+};
+
+struct SynchronismLimits {
+  double frequency_hz = 0.3;
+  double voltage_pct = 10;
+  double angle_deg = 20;
+};
+
+struct RuntimeSpec {
+  double startup_deadline_s = 90;
+  double phase_deadline_s = 60;
+  double plan_deadline_s = 180;
+  double pacing_s = 0;
+};
+
+struct Scenario {
+  std::string source_file;
+  std::string name;
+  std::uint64_t seed = 1;
+  SimSeconds start_s = 0;
+  SimSeconds end_s = 0;
+  int dt_s = 900;
+  int horizon = 12;
+  double gei_penetration_pct = 100;
+  ControllerKind controller = ControllerKind::kGreedy;
+  std::string feeder_file;
+  std::string profiles_dir;
+  TgSpec tg;
+  Limits limits;
+  SynchronismLimits synchronism;
+  std::vector<GfmSpec> gfms;
+  std::vector<PvSpec> pvs;
+  std::vector<SwitchSpec> switches;
+  std::vector<BlockSpec> blocks;
+  std::vector<HouseSpec> houses;
+  RuntimeSpec runtime;
+
+  int steps() const { return static_cast<int>((end_s - start_s) / dt_s); }
+  SimSeconds stepTime(int k) const { return start_s + SimSeconds{k} * dt_s; }
+  int blockIndex(const std::string& name) const;  // -1 if none
+  int blockOfBus(const std::string& bus) const;   // -1 if none
+  const HouseSpec* house(int id) const;
+};
+
+}  // namespace gei::scenario
