@@ -40,7 +40,7 @@ class IslandOde {
  public:
   IslandOde(const std::vector<GfmUnit>& gfms, const IslandSimOptions& o)
       : gfms_(gfms), n_(static_cast<int>(gfms.size())), f_nom_(o.f_nom_hz), tg_(o.tg_connected) {
-    for (const auto& g : gfms_) inertia_kws_ += 2.0 * g.params.inertia_h_s * g.params.rating_kva;
+    for (const auto& g : gfms_) inertia_kws_ += 2.0 * g.params.inertia_h_s * g.params.s_rated_kva;
   }
   int size() const { return 2 * n_ + 3; }
   int pm(int i) const { return 1 + i; }
@@ -56,7 +56,7 @@ class IslandOde {
   }
   double pe(const Eigen::VectorXd& y, int i, double dw_dot) const {
     const auto& p = gfms_[static_cast<size_t>(i)].params;
-    return y[pm(i)] - dampingKw(i) * dwOf(y, i) - 2.0 * p.inertia_h_s * p.rating_kva * dw_dot;
+    return y[pm(i)] - dampingKw(i) * dwOf(y, i) - 2.0 * p.inertia_h_s * p.s_rated_kva * dw_dot;
   }
   double tgKw(const Eigen::VectorXd& y, double load_kw) const {
     if (!tg_) return 0.0;
@@ -70,9 +70,9 @@ class IslandOde {
     d[0] = dw_dot;
     for (int i = 0; i < n_; ++i) {
       const auto& g = gfms_[static_cast<size_t>(i)];
-      d[pm(i)] = (g.p_set_kw - g.params.droop_kf_pu * g.params.rating_kva * dwOf(y, i) -
+      d[pm(i)] = (g.p_set_kw - g.params.droop_pu * g.params.s_rated_kva * dwOf(y, i) -
                   y[pm(i)]) /
-                 g.params.power_loop_tg_s;
+                 g.params.governor_tau_s;
       d[energy(i)] = pe(y, i, dw_dot) / 3600.0;
     }
     d[theta()] = 360.0 * f_nom_ * y[0];
@@ -83,7 +83,7 @@ class IslandOde {
  private:
   double dampingKw(int i) const {
     const auto& p = gfms_[static_cast<size_t>(i)].params;
-    return p.damping_pu * p.rating_kva;
+    return p.damping_pu * p.s_rated_kva;
   }
   double dwOf(const Eigen::VectorXd& y, int i) const {
     return y[0] - gfms_[static_cast<size_t>(i)].f_shift_hz / f_nom_;
@@ -110,7 +110,7 @@ IslandState steadyState(const std::vector<GfmUnit>& gfms, double load_kw,
   const double dw = (s.f_hz - f_nom) / f_nom;
   for (const auto& g : gfms) {
     s.p_m_kw.push_back(g.p_set_kw -
-                       g.params.droop_kf_pu * g.params.rating_kva * (dw - g.f_shift_hz / f_nom));
+                       g.params.droop_pu * g.params.s_rated_kva * (dw - g.f_shift_hz / f_nom));
   }
   return s;
 }
@@ -119,7 +119,7 @@ IslandState mergeStates(const std::vector<GfmUnit>& gfms_a, const IslandState& a
                         const std::vector<GfmUnit>& gfms_b, const IslandState& b) {
   auto inertia = [](const std::vector<GfmUnit>& gfms) {
     double m = 0.0;
-    for (const auto& g : gfms) m += g.params.inertia_h_s * g.params.rating_kva;
+    for (const auto& g : gfms) m += g.params.inertia_h_s * g.params.s_rated_kva;
     return m;
   };
   const double ma = inertia(gfms_a), mb = inertia(gfms_b);

@@ -15,14 +15,14 @@ namespace gei::dynamics {
 // Drop_frequency: dF_qss = -f* dP / (S (D + k_f)), Hz.
 inline double qssDeviationHz(double dp_kw, const VsgParams& p,
                              double f_nom_hz = kNominalFrequencyHz) {
-  return -f_nom_hz * dp_kw / (p.rating_kva * (p.damping_pu + p.droop_kf_pu));
+  return -f_nom_hz * dp_kw / (p.s_rated_kva * (p.damping_pu + p.droop_pu));
 }
 
 // RoCoF_frequency at t = 0+: f* dP / (2 H S), Hz/s (the paper's form omits f*, giving
 // pu/s; we use Hz/s).
 inline double rocofHzPerS(double dp_kw, const VsgParams& p,
                           double f_nom_hz = kNominalFrequencyHz) {
-  return -f_nom_hz * dp_kw / (2.0 * p.inertia_h_s * p.rating_kva);
+  return -f_nom_hz * dp_kw / (2.0 * p.inertia_h_s * p.s_rated_kva);
 }
 
 // gamma of nad_frequency: the nadir overshoot of the model's step response beyond its
@@ -41,7 +41,7 @@ inline double nadirDeviationHz(double dp_kw, const VsgParams& p,
 // alone in its island delivering p_kw (the paper's form has p_set = 0).
 inline double qssFrequencyHz(double p_kw, const VsgParams& p, double f_shift_hz = 0.0,
                              double p_set_kw = 0.0, double f_nom_hz = kNominalFrequencyHz) {
-  return f_nom_hz * (1.0 - (p_kw - p_set_kw) / (p.rating_kva * (p.damping_pu + p.droop_kf_pu))) +
+  return f_nom_hz * (1.0 - (p_kw - p_set_kw) / (p.s_rated_kva * (p.damping_pu + p.droop_pu))) +
          f_shift_hz;
 }
 
@@ -53,7 +53,7 @@ inline double mergedQssFrequencyHz(const std::vector<GfmUnit>& gfms, double load
                                    double f_nom_hz = kNominalFrequencyHz) {
   double stiffness_kw = 0.0, free_kw = 0.0;  // sum S K, sum (p_set + S K shift / f*)
   for (const auto& g : gfms) {
-    const double sk = g.params.rating_kva * (g.params.damping_pu + g.params.droop_kf_pu);
+    const double sk = g.params.s_rated_kva * (g.params.damping_pu + g.params.droop_pu);
     stiffness_kw += sk;
     free_kw += g.p_set_kw + sk * g.f_shift_hz / f_nom_hz;
   }
@@ -61,7 +61,7 @@ inline double mergedQssFrequencyHz(const std::vector<GfmUnit>& gfms, double load
   if (p_kw != nullptr) {
     p_kw->clear();
     for (const auto& g : gfms) {
-      const double sk = g.params.rating_kva * (g.params.damping_pu + g.params.droop_kf_pu);
+      const double sk = g.params.s_rated_kva * (g.params.damping_pu + g.params.droop_pu);
       p_kw->push_back(g.p_set_kw - sk * (dw - g.f_shift_hz / f_nom_hz));
     }
   }

@@ -19,10 +19,10 @@ class VsgStepResponse {
  public:
   // dp_kw > 0 is a load increase (frequency falls).
   VsgStepResponse(const VsgParams& p, double dp_kw, double f_nom_hz = kNominalFrequencyHz)
-      : tg_(p.power_loop_tg_s) {
+      : tg_(p.governor_tau_s) {
     validate(p, "VsgStepResponse");
-    const double k = p.damping_pu + p.droop_kf_pu;
-    qss_hz_ = -f_nom_hz * dp_kw / (p.rating_kva * k);
+    const double k = p.damping_pu + p.droop_pu;
+    qss_hz_ = -f_nom_hz * dp_kw / (p.s_rated_kva * k);
     wn2_ = k / (2.0 * p.inertia_h_s * tg_);
     sigma_ = 0.5 * (1.0 / tg_ + p.damping_pu / (2.0 * p.inertia_h_s));
     const double disc = sigma_ * sigma_ - wn2_;

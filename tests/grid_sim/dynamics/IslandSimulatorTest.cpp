@@ -18,8 +18,8 @@ GfmUnit unit(const std::string& name, double h = 5, double d = 20, double kf = 4
   g.name = name;
   g.params.inertia_h_s = h;
   g.params.damping_pu = d;
-  g.params.droop_kf_pu = kf;
-  g.params.power_loop_tg_s = tg;
+  g.params.droop_pu = kf;
+  g.params.governor_tau_s = tg;
   return g;
 }
 
@@ -33,7 +33,8 @@ IslandSimOptions opts(double duration_s, double dt_s = 0.01) {
 // Single GFM, step load: simulated nadir and RoCoF within 2 % of the closed form (the
 // brief's acceptance), and in fact much closer; checked for several damping regimes.
 TEST(dynamics_IslandSimulator, SingleGfmStepMatchesAnalytic) {
-  const std::vector<GfmUnit> cases = {unit("default"), unit("light", 2, 5, 20, 1.0),
+  const std::vector<GfmUnit> cases = {unit("k40"), unit("scenario", 5, 20, 100, 0.5),
+                                      unit("light", 2, 5, 20, 1.0),
                                       unit("critical", 5, 40, 5, 0.5),
                                       unit("over", 5, 60, 10, 0.5)};
   for (const auto& g : cases) {
@@ -106,7 +107,7 @@ TEST(dynamics_IslandSimulator, ShiftMovesQssByTheShift) {
 TEST(dynamics_IslandSimulator, MergedIslandsShareOneFrequency) {
   std::vector<GfmUnit> a = {unit("BESS1")};
   std::vector<GfmUnit> b = {unit("BESS2", 4, 15, 30, 0.3)};
-  b[0].params.rating_kva = 30.0;
+  b[0].params.s_rated_kva = 30.0;
   const auto o = opts(900.0);
   const auto sa = steadyState(a, 14.0, o), sb = steadyState(b, 6.0, o);
   ASSERT_GT(std::abs(sa.f_hz - sb.f_hz), 0.1);  // really two different frequencies

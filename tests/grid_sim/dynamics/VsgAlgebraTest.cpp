@@ -13,35 +13,34 @@ VsgParams make(double h, double d, double kf, double tg) {
   VsgParams p;
   p.inertia_h_s = h;
   p.damping_pu = d;
-  p.droop_kf_pu = kf;
-  p.power_loop_tg_s = tg;
+  p.droop_pu = kf;
+  p.governor_tau_s = tg;
   return p;
 }
 
 TEST(dynamics_VsgAlgebra, FormulasByHand) {
-  const VsgParams p;  // 24.5 kVA, H 5, D 20, k_f 40
-  // 2.45 kW = 0.1 pu: QSS -60 * 0.1 / 60 = -0.1 Hz; RoCoF -60 * 0.1 / 10 = -0.6 Hz/s.
-  EXPECT_NEAR(qssDeviationHz(2.45, p), -0.1, 1e-12);
+  const VsgParams p;  // 24.5 kVA, H 5, D 20, k_f 100
+  // 2.45 kW = 0.1 pu: QSS -60 * 0.1 / 120 = -0.05 Hz; RoCoF -60 * 0.1 / 10 = -0.6 Hz/s.
+  EXPECT_NEAR(qssDeviationHz(2.45, p), -0.05, 1e-12);
   EXPECT_NEAR(rocofHzPerS(2.45, p), -0.6, 1e-12);
-  EXPECT_NEAR(nadirDeviationHz(2.45, p), -0.1 * (1.0 + nadirFactorGamma(p)), 1e-12);
-  // synchronization: 4.9 kW (0.2 pu) -> 60 (1 - 0.2/60) = 59.8 Hz, shift adds.
-  EXPECT_NEAR(qssFrequencyHz(4.9, p), 59.8, 1e-12);
-  EXPECT_NEAR(qssFrequencyHz(4.9, p, 0.15), 59.95, 1e-12);
+  EXPECT_NEAR(nadirDeviationHz(2.45, p), -0.05 * (1.0 + nadirFactorGamma(p)), 1e-12);
+  // synchronization: 4.9 kW (0.2 pu) -> 60 (1 - 0.2/120) = 59.9 Hz, shift adds.
+  EXPECT_NEAR(qssFrequencyHz(4.9, p), 59.9, 1e-12);
+  EXPECT_NEAR(qssFrequencyHz(4.9, p, 0.15), 60.05, 1e-12);
   EXPECT_NEAR(qssFrequencyHz(4.9, p, 0.0, 4.9), 60.0, 1e-12);
 }
 
 TEST(dynamics_VsgAlgebra, DefaultGammaFromHandDerivation) {
-  // wn^2 = 60 / 5 = 12, sigma = (2 + 2) / 2 = 2, wd = sqrt(8); c = (2 - 6) / wd.
-  // Peak where tan(wd t) = -6 / (2 c + wd), first positive root.
-  const double wd = std::sqrt(8.0), c = -4.0 / wd, a = 2.0 * c + wd, b = 6.0;
+  // wn^2 = 120 / 5 = 24, sigma = (2 + 2) / 2 = 2, wd = sqrt(20); c = (2 - 12) / wd.
+  // Peak where tan(wd t) = -12 / (2 c + wd), first positive root.
+  const double wd = std::sqrt(20.0), c = -10.0 / wd, a = 2.0 * c + wd, b = 12.0;
   const double tp = (std::acos(-1.0) - std::atan2(b, a)) / wd;
   const double gamma = -std::exp(-2.0 * tp) * (std::cos(wd * tp) + c * std::sin(wd * tp));
   const VsgStepResponse r(VsgParams{}, 1.0);
   EXPECT_NEAR(r.nadirTime_s(), tp, 1e-12);
   EXPECT_NEAR(nadirFactorGamma(VsgParams{}), gamma, 1e-12);
-  EXPECT_GT(gamma, 0.3);  // the governor zero makes a large overshoot
-  EXPECT_LT(gamma, 0.6);
-  EXPECT_NEAR(r.dampingRatio(), 2.0 / std::sqrt(12.0), 1e-12);
+  EXPECT_NEAR(gamma, 1.1076, 1e-4);  // the governor zero makes a large overshoot
+  EXPECT_NEAR(r.dampingRatio(), 2.0 / std::sqrt(24.0), 1e-12);
 }
 
 // Under-, critically and over-damped parameter sets (the latter two with an overshoot
@@ -103,7 +102,7 @@ TEST(dynamics_VsgParams, RejectsBadParameters) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("BESS1"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("power_loop_tg_s"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("governor_tau_s"), std::string::npos);
   }
 }
 
