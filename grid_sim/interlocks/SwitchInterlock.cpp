@@ -1,0 +1,128 @@
+#include "grid_sim/interlocks/SwitchInterlock.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace gei::interlocks {
+namespace {
+
+std::string num(double x, int digits = 3) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
+  return buf;
+}
+
+InterlockDecision refuse(InterlockCode code, std::string reason) {
+  InterlockDecision d;
+  d.code = code;
+  d.reason = std::move(reason);
+  return d;
+}
+
+InterlockDecision accept(std::string reason) {
+  InterlockDecision d;
+  d.reason = std::move(reason);
+  return d;
+}
+
+bool finiteSide(const SideState& s) {
+  return std::isfinite(s.f_hz) && std::isfinite(s.v_pu) && std::isfinite(s.angle_deg);
+}
+
+// One side live, one dead (or both dead): a close that energizes, or does nothing.
+InterlockDecision energizingClose(const std::string& sw, const SideState& a, const SideState& b) {
+  if (!a.energized && !b.energized) {
+    return accept(sw + " closes between two de-energized sides " + a.name + " and " + b.name +
+                  "; nothing is energized by it");
+  }
+  const SideState& live = a.energized ? a : b;
+  const SideState& dead = a.energized ? b : a;
+  return accept(sw + " energizes " + dead.name + " from " + live.name);
+}
+
+}  // namespace
+
+double wrapAngleDeg(double a) {
+  double w = std::fmod(a, 360.0);
+  if (w <= -180.0) w += 360.0;
+  if (w > 180.0) w -= 360.0;
+  return w;
+}
+
+InterlockDecision checkEswClose(const std::string& sw, const SideState& a, const SideState& b) {
+  if (a.energized && b.energized) {
+    return refuse(InterlockCode::kEswBothSidesEnergized,
+                  "ESW " + sw + " refused: both sides are energized (" + a.name + " and " +
+                      b.name + "); an ESW has no synchronism check, tie live sides with an SSW");
+  }
+  return energizingClose("ESW " + sw, a, b);
+}
+
+InterlockDecision checkSswClose(const std::string& sw, const SideState& a, const SideState& b,
+                                const SyncLimits& lim, double window_s) {
+  const std::string who = "SSW " + sw;
+  if (!(std::isfinite(window_s) && window_s >= 0.0) || !(lim.frequency_hz > 0.0) ||
+      !(lim.voltage_pct > 0.0) || !(lim.angle_deg > 0.0 && lim.angle_deg < 180.0)) {
+    return refuse(InterlockCode::kInvalidRequest,
+                  who + " refused: synchronism limits must be positive (angle below 180 deg) "
+                        "and the window finite and >= 0");
+  }
+  if (!a.energized || !b.energized) return energizingClose(who, a, b);
+  if (!finiteSide(a) || !finiteSide(b)) {
+    return refuse(InterlockCode::kInvalidRequest,
+                  who + " refused: a side's frequency, voltage or angle is not finite");
+  }
+
+  // Limits are inclusive, with a margin for decimal values (59.7 - 59.4 > 0.3 in binary).
+  constexpr double kMargin = 1e-9;
+  const double df_hz = a.f_hz - b.f_hz;
+  if (std::abs(df_hz) > lim.frequency_hz + kMargin) {
+    return refuse(InterlockCode::kSswFrequencyDifference,
+                  who + " refused: frequency difference " + num(df_hz) + " Hz (" + a.name + " " +
+                      num(a.f_hz) + " Hz, " + b.name + " " + num(b.f_hz) +
+                      " Hz) exceeds the limit " + num(lim.frequency_hz) + " Hz");
+  }
+  const double dv_pct = 100.0 * (a.v_pu - b.v_pu);
+  if (std::abs(dv_pct) > lim.voltage_pct + kMargin) {
+    return refuse(InterlockCode::kSswVoltageDifference,
+                  who + " refused: voltage difference " + num(dv_pct, 2) + " % (" + a.name + " " +
+                      num(a.v_pu, 4) + " pu, " + b.name + " " + num(b.v_pu, 4) +
+                      " pu) exceeds the limit " + num(lim.voltage_pct, 1) + " %");
+  }
+
+  // The angle difference theta(t) = theta0 + slip t, slip = 360 df deg/s.
+  const double theta0 = wrapAngleDeg(a.angle_deg - b.angle_deg);
+  const double limit = lim.angle_deg;
+  const double slip = 360.0 * df_hz;
+  InterlockDecision d;
+  if (std::abs(theta0) <= limit + kMargin) {
+    d = accept(who + " synchronized close at once: angle difference " + num(theta0, 2) +
+               " deg within " + num(limit, 1) + " deg");
+    d.angle_at_close_deg = theta0;
+    return d;
+  }
+  if (slip == 0.0) {
+    return refuse(InterlockCode::kSswAngleNotReached,
+                  who + " refused: angle difference " + num(theta0, 2) +
+                      " deg outside the limit " + num(limit, 1) +
+                      " deg and the sides do not slip (equal frequencies), so it never closes");
+  }
+  // Distance (deg) the angle must travel in the slip's direction to reach the window.
+  double travel = 0.0;
+  if (slip > 0.0) travel = theta0 < -limit ? -limit - theta0 : 360.0 - limit - theta0;
+  else travel = theta0 > limit ? theta0 - limit : theta0 + 360.0 - limit;
+  const double t_close = travel / std::abs(slip);
+  if (t_close > window_s) {
+    return refuse(InterlockCode::kSswAngleNotReached,
+                  who + " refused: angle difference " + num(theta0, 2) + " deg slipping at " +
+                      num(slip, 4) + " deg/s reaches the limit " + num(limit, 1) + " deg only after " +
+                      num(t_close, 1) + " s, beyond the " + num(window_s, 1) + " s window");
+  }
+  d = accept(who + " synchronized close after " + num(t_close, 2) + " s (angle " + num(theta0, 2) +
+             " deg slipping at " + num(slip, 4) + " deg/s)");
+  d.close_at_s = t_close;
+  d.angle_at_close_deg = slip > 0.0 ? -limit : limit;
+  return d;
+}
+
+}  // namespace gei::interlocks
