@@ -68,4 +68,28 @@ inline double mergedQssFrequencyHz(const std::vector<GfmUnit>& gfms, double load
   return f_nom_hz * (1.0 + dw);
 }
 
+// One VSG equivalent to a merged island's GFMs (sharing one frequency): ratings add, H,
+// D and k_f are rating-weighted means. Exact (the island then IS this second-order
+// model, so VsgStepResponse predicts it) when all GFMs have the same T_g; otherwise T_g
+// is the rating-weighted mean and `exact` is false.
+struct EquivalentVsg {
+  VsgParams params;
+  bool exact = true;
+};
+inline EquivalentVsg equivalentVsg(const std::vector<GfmUnit>& gfms) {
+  EquivalentVsg e;
+  double s = 0.0, h = 0.0, d = 0.0, k = 0.0, tg = 0.0;
+  for (const auto& g : gfms) {
+    const auto& p = g.params;
+    s += p.s_rated_kva;
+    h += p.s_rated_kva * p.inertia_h_s;
+    d += p.s_rated_kva * p.damping_pu;
+    k += p.s_rated_kva * p.droop_pu;
+    tg += p.s_rated_kva * p.governor_tau_s;
+    if (p.governor_tau_s != gfms.front().params.governor_tau_s) e.exact = false;
+  }
+  if (s > 0.0) e.params = VsgParams{s, h / s, d / s, k / s, tg / s};
+  return e;
+}
+
 }  // namespace gei::dynamics

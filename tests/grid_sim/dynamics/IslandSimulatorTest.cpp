@@ -140,6 +140,24 @@ TEST(dynamics_IslandSimulator, MergedIslandsShareOneFrequency) {
   EXPECT_NEAR(r.rocof_max_hz_s, -60.0 * 3.0 / (2 * (ma + mb)), 1e-6);
 }
 
+// A merged island of GFMs with one T_g is exactly the equivalent second-order VSG.
+TEST(dynamics_IslandSimulator, MergedIslandMatchesEquivalentVsg) {
+  std::vector<GfmUnit> g = {unit("BESS1", 5, 20, 100, 0.5), unit("BESS2", 3, 10, 60, 0.5)};
+  g[1].params.s_rated_kva = 40.0;
+  const auto eq = equivalentVsg(g);
+  ASSERT_TRUE(eq.exact);
+  EXPECT_NEAR(eq.params.s_rated_kva, 64.5, 1e-12);
+  EXPECT_NEAR(eq.params.inertia_h_s, (5 * 24.5 + 3 * 40) / 64.5, 1e-12);
+  const auto o = opts(60.0, 0.005);
+  const auto r = simulateIsland(g, steadyState(g, 20.0, o), {{0.0, 35.0}}, o);
+  const VsgStepResponse a(eq.params, 15.0);
+  EXPECT_NEAR(r.f_min_hz - r.f_start_hz, a.nadirDeviationHz(), 1e-4 * std::abs(a.nadirDeviationHz()));
+  EXPECT_NEAR(r.rocof_max_hz_s, a.rocofHzPerS(0.0), 1e-9);
+  EXPECT_NEAR(r.f_end_hz - r.f_start_hz, a.qssDeviationHz(), 1e-9);
+  g[1].params.governor_tau_s = 0.3;
+  EXPECT_FALSE(equivalentVsg(g).exact);
+}
+
 TEST(dynamics_IslandSimulator, MergedWithReferenceShiftsMatchesCombinedSynchronization) {
   std::vector<GfmUnit> g = {unit("BESS1"), unit("BESS2")};
   g[0].f_shift_hz = 0.2;
