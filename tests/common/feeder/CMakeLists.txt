@@ -1,0 +1,1 @@
+gei_test(feeder_tests SOURCES DssParserTest.cpp DssWriterTest.cpp BusBlocksTest.cpp DEPS gei_feeder LABELS feeder)
