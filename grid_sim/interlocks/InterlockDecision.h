@@ -24,6 +24,9 @@ struct InterlockDecision {
   // difference (degrees, wrapped to (-180, 180]) at that instant.
   double close_at_s = 0.0;
   double angle_at_close_deg = 0.0;
+  // SSW with SyncLimits::assist_slip_hz: the frequency bias (Hz) side a needs during the
+  // approach; 0 when the natural slip was used.
+  double slip_bias_hz = 0.0;
 
   bool accepted() const { return code == InterlockCode::kAccepted; }
 };

@@ -62,10 +62,11 @@ InterlockDecision checkSswClose(const std::string& sw, const SideState& a, const
                                 const SyncLimits& lim, double window_s) {
   const std::string who = "SSW " + sw;
   if (!(std::isfinite(window_s) && window_s >= 0.0) || !(lim.frequency_hz > 0.0) ||
-      !(lim.voltage_pct > 0.0) || !(lim.angle_deg > 0.0 && lim.angle_deg < 180.0)) {
+      !(lim.voltage_pct > 0.0) || !(lim.angle_deg > 0.0 && lim.angle_deg < 180.0) ||
+      !(lim.assist_slip_hz >= 0.0 && lim.assist_slip_hz < lim.frequency_hz)) {
     return refuse(InterlockCode::kInvalidRequest,
-                  who + " refused: synchronism limits must be positive (angle below 180 deg) "
-                        "and the window finite and >= 0");
+                  who + " refused: synchronism limits must be positive (angle below 180 deg, "
+                        "assist slip in [0, frequency limit)) and the window finite and >= 0");
   }
   if (!a.energized || !b.energized) return energizingClose(who, a, b);
   if (!finiteSide(a) || !finiteSide(b)) {
@@ -93,7 +94,16 @@ InterlockDecision checkSswClose(const std::string& sw, const SideState& a, const
   // The angle difference theta(t) = theta0 + slip t, slip = 360 df deg/s.
   const double theta0 = wrapAngleDeg(a.angle_deg - b.angle_deg);
   const double limit = lim.angle_deg;
-  const double slip = 360.0 * df_hz;
+  double slip = 360.0 * df_hz;
+  // Distance (deg) the angle must travel upwards / downwards to reach the window.
+  auto travelUp = [&] { return theta0 < -limit ? -limit - theta0 : 360.0 - limit - theta0; };
+  auto travelDown = [&] { return theta0 > limit ? theta0 - limit : theta0 + 360.0 - limit; };
+  double bias_hz = 0.0;
+  if (std::abs(theta0) > limit + kMargin && std::abs(df_hz) < lim.assist_slip_hz) {
+    const double target_hz = travelUp() <= travelDown() ? lim.assist_slip_hz : -lim.assist_slip_hz;
+    bias_hz = target_hz - df_hz;
+    slip = 360.0 * target_hz;
+  }
   InterlockDecision d;
   if (std::abs(theta0) <= limit + kMargin) {
     d = accept(who + " synchronized close at once: angle difference " + num(theta0, 2) +
@@ -107,10 +117,7 @@ InterlockDecision checkSswClose(const std::string& sw, const SideState& a, const
                       " deg outside the limit " + num(limit, 1) +
                       " deg and the sides do not slip (equal frequencies), so it never closes");
   }
-  // Distance (deg) the angle must travel in the slip's direction to reach the window.
-  double travel = 0.0;
-  if (slip > 0.0) travel = theta0 < -limit ? -limit - theta0 : 360.0 - limit - theta0;
-  else travel = theta0 > limit ? theta0 - limit : theta0 + 360.0 - limit;
+  const double travel = slip > 0.0 ? travelUp() : travelDown();
   const double t_close = travel / std::abs(slip);
   if (t_close > window_s) {
     return refuse(InterlockCode::kSswAngleNotReached,
@@ -119,8 +126,10 @@ InterlockDecision checkSswClose(const std::string& sw, const SideState& a, const
                       num(t_close, 1) + " s, beyond the " + num(window_s, 1) + " s window");
   }
   d = accept(who + " synchronized close after " + num(t_close, 2) + " s (angle " + num(theta0, 2) +
-             " deg slipping at " + num(slip, 4) + " deg/s)");
+             " deg slipping at " + num(slip, 4) + " deg/s" +
+             (bias_hz != 0.0 ? ", " + a.name + " biased by " + num(bias_hz, 4) + " Hz)" : ")"));
   d.close_at_s = t_close;
+  d.slip_bias_hz = bias_hz;
   d.angle_at_close_deg = slip > 0.0 ? -limit : limit;
   return d;
 }

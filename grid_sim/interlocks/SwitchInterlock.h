@@ -32,6 +32,12 @@ struct SyncLimits {
   double frequency_hz = 0.3;
   double voltage_pct = 10.0;  // of nominal: |V_a - V_b| <= 0.10 pu
   double angle_deg = 20.0;
+  // Auto-synchronizer speed bias (0 = off, the plain sync check). When > 0 and the
+  // sides slip slower than this, the synchronizer (like a commercial auto-synchronizer
+  // biasing the incoming unit's speed) makes side a slip at this rate in the direction
+  // that reaches the angle window sooner; the decision's slip_bias_hz says by how much
+  // side a's frequency must move. Must be below frequency_hz.
+  double assist_slip_hz = 0.0;
 };
 
 InterlockDecision checkEswClose(const std::string& switch_name, const SideState& a,

@@ -118,6 +118,30 @@ TEST(interlocks_Ssw, RefusesInvalidRequest) {
             InterlockCode::kInvalidRequest);
 }
 
+TEST(interlocks_Ssw, AssistSlipClosesWhereThePlainCheckRefuses) {
+  SyncLimits lim;
+  lim.assist_slip_hz = 0.05;  // 18 deg/s
+  // Zero natural slip, angle 45 deg: shorter way is down (25 deg) -> side a biased -0.05 Hz.
+  const auto d = checkSswClose("S7", live("B1", 59.8, 1, 45), live("B6", 59.8), lim, 900);
+  ASSERT_TRUE(d.accepted()) << d.reason;
+  EXPECT_NEAR(d.slip_bias_hz, -0.05, 1e-12);
+  EXPECT_NEAR(d.close_at_s, 25.0 / 18.0, 1e-9);
+  EXPECT_NEAR(d.angle_at_close_deg, 20.0, 1e-12);
+  // Angle -170 deg: upwards needs 150 deg, downwards 170 -> biased up from a 0.01 Hz slip.
+  const auto u = checkSswClose("S7", live("B1", 59.79, 1, -170), live("B6", 59.8), lim, 900);
+  ASSERT_TRUE(u.accepted()) << u.reason;
+  EXPECT_NEAR(u.slip_bias_hz, 0.06, 1e-9);
+  EXPECT_NEAR(u.close_at_s, 150.0 / 18.0, 1e-9);
+  // A natural slip faster than the assist is used as it is.
+  const auto n = checkSswClose("S7", live("B1", 59.9, 1, 45), live("B6", 59.8), lim, 900);
+  EXPECT_EQ(n.slip_bias_hz, 0.0);
+  EXPECT_NEAR(n.close_at_s, 295.0 / 36.0, 1e-9);
+  // An assist at or above the frequency limit is invalid.
+  lim.assist_slip_hz = 0.3;
+  EXPECT_EQ(checkSswClose("S7", live("B1"), live("B6"), lim, 900).code,
+            InterlockCode::kInvalidRequest);
+}
+
 // The closing instant is the first instant at which |wrapped angle| <= limit.
 TEST(interlocks_Ssw, CloseInstantMatchesBruteForceScan) {
   std::mt19937 rng(7);
