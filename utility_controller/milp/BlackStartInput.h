@@ -1,0 +1,160 @@
+#pragma once
+// Everything the black-start MILP needs for one receding-horizon step, as plain
+// data (the "snapshot"). Produced by the controller from GridState, the feeder's
+// LinDist3Flow data and the received flexibility ranges.
+//
+// Conventions
+// - Intervals j = 1..N; interval j spans [t0 + (j-1) dt, t0 + j dt). Index 0 of
+//   every per-interval vector is interval 1 (applied now). "now" fields are the
+//   given state at j = 0.
+// - Powers in kW / kvar per phase unless named otherwise; voltages in the model
+//   are v = |V|^2 in pu^2.
+// - Line matrices are LinDist3Flow's R-bar / X-bar in OHM, converted with the
+//   network's base_kv_ll and base_kva (three-phase base):
+//   Z_base = kV_LL^2 * 1000 / kVA_base, per-phase S_base = kVA_base / 3, and
+//   v_j = v_i - 2 (Rbar P_ij + Xbar Q_ij) per phase row, P and Q in pu.
+// - Frequency semantics shared with the VSG dynamics library (GFM powers in pu
+//   of its s_rated):  f = f_nom (1 - P/(S (D + k_f))) + shift;
+//   RoCoF [Hz/s] = f_nom dP / (2 H S); nadir deviation [Hz] =
+//   f_nom dP / (S (D + k_f)) (1 + gamma), dP = step between consecutive intervals.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/core/SimTime.h"
+
+namespace gei::milp {
+
+using PhaseSet = std::array<bool, 3>;  // phases a, b, c present
+using Matrix3 = std::array<std::array<double, 3>, 3>;
+
+enum class SwitchKind { Esw, Ssw };
+
+struct Horizon {
+  int n = 12;
+  std::int64_t dt_s = 900;
+  SimSeconds t0_s = 0;
+};
+
+struct Bus {
+  std::string name;
+  PhaseSet phases{};
+  int block = -1;
+  bool is_gfm_bus = false;
+  bool is_tg_bus = false;
+};
+
+struct Line {
+  std::string name;
+  int from = -1;  // bus indices
+  int to = -1;
+  PhaseSet phases{};
+  Matrix3 rbar_ohm{};
+  Matrix3 xbar_ohm{};
+  double rating_kva = 0.0;  // per-phase thermal rating; also the flow big-M
+  int switch_index = -1;    // the switch this line models, or -1
+};
+
+struct Switch {
+  std::string name;
+  SwitchKind kind = SwitchKind::Esw;
+  int block_a = -1;
+  int block_b = -1;
+  bool closed_now = false;
+};
+
+struct Block {
+  std::string name;
+  bool energized_now = false;
+  int island_now = -1;  // island id now (-1 when de-energized)
+};
+
+struct Network {
+  double base_kv_ll = 4.16;
+  double base_kva = 1000.0;
+  std::vector<Bus> buses;
+  std::vector<Line> lines;
+  std::vector<Switch> switches;
+  std::vector<Block> blocks;
+};
+
+// Grid-forming BESS with VSG control. D and k_f in pu on s_rated.
+struct Gfm {
+  std::string name;
+  int bus = -1;
+  double s_rated_kva = 0.0;
+  double e_max_kwh = 0.0;
+  double e_now_kwh = 0.0;
+  double h_s = 5.0;
+  double damping_pu = 0.0;
+  double droop_pu = 20.0;
+  double gamma = 0.0;
+  double f_nom_hz = 60.0;
+  double v_ref_pu = 1.0;
+  double rocof_max_hz_per_s = 1.0;
+  double nadir_max_dev_hz = 1.0;
+  double qss_max_dev_hz = 0.5;
+  double syn_min_hz = -0.5;
+  double syn_max_hz = 0.5;
+  double p_now_kw = 0.0;  // total over phases, present output
+  double f_now_hz = 60.0;
+};
+
+// Grid-following PV: injects only when its block is energized, up to forecast.
+struct Pv {
+  std::string name;
+  int bus = -1;
+  PhaseSet phases{};
+  std::vector<double> forecast_kw;  // [N], total over phases
+};
+
+struct House {
+  std::string id;
+  int bus = -1;
+  PhaseSet phases{};
+  bool has_gei = false;
+  std::vector<double> lower_kw;     // [N], GEI only: lower <= dispatch <= upper
+  std::vector<double> upper_kw;     // [N], GEI only
+  std::vector<double> forecast_kw;  // [N], passive houses: fixed load once picked up
+  double kvar_per_kw = 0.0;         // q = kvar_per_kw * p
+  bool picked_up_now = false;       // passive houses: connected now
+};
+
+// Transmission grid behind its synchronizing switch. bus = -1: no TG in the model.
+struct Tg {
+  int bus = -1;
+  double s_rated_kva = 0.0;
+  std::vector<bool> available;  // [N]
+};
+
+struct Options {
+  double time_limit_s = 45.0;
+  double rel_gap = 0.005;
+  int threads = 2;
+  double eps_flow_kw = 0.5;       // SSW_P/SSW_Q: |flow| at the closing instant
+  double eps_f_hz = 0.02;         // SSW_F: frequency agreement across a closed SSW
+  double shed_penalty = 20.0;     // weight of a shed kWh against a served kWh
+  int polygon_sides = 16;         // Power_capacity_limit / TG_power polygons
+  double state_tolerance = 1e-6;  // slack on rows coupling to the given state
+};
+
+struct BlackStartInput {
+  Horizon horizon;
+  Network network;
+  std::vector<Gfm> gfms;
+  std::vector<Pv> pvs;
+  std::vector<House> houses;
+  Tg tg;
+  Options options;
+};
+
+// Problems with the input (empty when it is consistent), each naming the field.
+std::vector<std::string> validate(const BlackStartInput& in);
+
+// Index of the block holding the TG bus, or -1.
+int tgBlock(const BlackStartInput& in);
+// Blocks that hold a GFM bus (they can be energized without a switch).
+std::vector<bool> sourceBlocks(const BlackStartInput& in);
+
+}  // namespace gei::milp

@@ -1,0 +1,230 @@
+#include "utility_controller/milp/CbcAdapter.h"
+
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <memory>
+#include <sstream>
+
+#include "CbcModel.hpp"
+#include "CbcSolver.hpp"
+#include "CoinError.hpp"
+#include "CoinPackedMatrix.hpp"
+#include "CoinPackedVector.hpp"
+#include "OsiClpSolverInterface.hpp"
+
+namespace gei::milp {
+
+const char* toString(SolveStatus s) {
+  switch (s) {
+    case SolveStatus::Optimal: return "optimal";
+    case SolveStatus::TimeLimit: return "time_limit";
+    case SolveStatus::Infeasible: return "infeasible";
+    case SolveStatus::NoSolution: return "no_solution";
+    case SolveStatus::Error: return "error";
+  }
+  return "?";
+}
+
+namespace {
+
+double finiteOr(double v, double inf) {
+  if (v == kInf) return inf;
+  if (v == -kInf) return -inf;
+  return v;
+}
+
+// The model loaded into Clp, objective negated when maximizing (CBC minimizes).
+void load(const MilpModel& m, OsiClpSolverInterface& s) {
+  const double inf = s.getInfinity();
+  const double sense = m.maximize ? -1.0 : 1.0;
+  CoinPackedMatrix a(false, 0, 0);
+  a.setDimensions(0, static_cast<int>(m.columns.size()));
+  std::vector<double> rlb, rub;
+  for (const auto& r : m.rows) {
+    CoinPackedVector v;
+    for (const auto& t : r.terms) v.insert(t.col, t.coef);
+    a.appendRow(v);
+    rlb.push_back(finiteOr(r.lb, inf));
+    rub.push_back(finiteOr(r.ub, inf));
+  }
+  std::vector<double> clb, cub, obj;
+  for (const auto& c : m.columns) {
+    clb.push_back(finiteOr(c.lb, inf));
+    cub.push_back(finiteOr(c.ub, inf));
+    obj.push_back(sense * c.obj);
+  }
+  s.loadProblem(a, clb.data(), cub.data(), obj.data(), rlb.data(), rub.data());
+  for (std::size_t j = 0; j < m.columns.size(); ++j) {
+    if (m.columns[j].type != ColumnType::Continuous) s.setInteger(static_cast<int>(j));
+    s.setColName(static_cast<int>(j), m.columns[j].name);
+  }
+  // Clp's presolve needs row names whenever column names are set (the MIP
+  // start is matched by column name).
+  for (std::size_t i = 0; i < m.rows.size(); ++i) s.setRowName(static_cast<int>(i), m.rows[i].name);
+  s.messageHandler()->setLogLevel(0);
+}
+
+// Integers rounded and fixed, the LP re-solved: removes CBC's integrality and
+// primal tolerances from the point. Empty when the fixed LP is infeasible.
+std::vector<double> polish(const MilpModel& m, const std::vector<double>& x) {
+  OsiClpSolverInterface s;
+  load(m, s);
+  for (std::size_t j = 0; j < m.columns.size(); ++j)
+    if (m.columns[j].type != ColumnType::Continuous) {
+      const double v = std::round(x[j]);
+      s.setColBounds(static_cast<int>(j), v, v);
+    }
+  for (std::size_t j = 0; j < m.columns.size(); ++j) s.setContinuous(static_cast<int>(j));
+  s.setColSolution(x.data());
+  s.initialSolve();
+  if (!s.isProvenOptimal()) return {};
+  const double* sol = s.getColSolution();
+  std::vector<double> out(sol, sol + m.columns.size());
+  for (std::size_t j = 0; j < m.columns.size(); ++j)
+    if (m.columns[j].type != ColumnType::Continuous) out[j] = std::round(x[j]);
+  return out;
+}
+
+struct RawResult {
+  bool ok = false;  // CbcMain1 ran
+  std::vector<double> x;
+  double objective = 0.0, bound = 0.0;
+  long nodes = 0;
+  bool proven_infeasible = false;
+  bool proven_optimal = false;
+  bool time_limited = false;
+  bool used_start = false;
+  std::string error;
+};
+
+RawResult runCbc(const MilpModel& m, const SolveOptions& opt, bool preprocess,
+                 const std::vector<std::pair<int, double>>& start) {
+  RawResult r;
+  try {
+    OsiClpSolverInterface solver;
+    load(m, solver);
+    CbcModel model(solver);
+    CbcMain0(model);
+    model.messageHandler()->setLogLevel(opt.log_level);
+    if (!start.empty()) {
+      std::vector<std::pair<std::string, double>> ms;
+      ms.reserve(start.size());
+      for (const auto& [col, v] : start)
+        if (col >= 0 && col < static_cast<int>(m.columns.size())) ms.emplace_back(m.columns[col].name, v);
+      model.setMIPStart(ms);
+      r.used_start = true;
+    }
+    const int threads = opt.threads > 1 ? opt.threads + (opt.deterministic ? 100 : 0) : 0;
+    std::vector<std::string> args = {"gei_milp",
+                                     "-log", std::to_string(opt.log_level),
+                                     "-seconds", std::to_string(opt.time_limit_s),
+                                     "-ratioGap", std::to_string(opt.rel_gap),
+                                     "-threads", std::to_string(threads),
+                                     "-preprocess", preprocess ? "sos" : "off",
+                                     "-solve", "-quit"};
+    std::vector<const char*> argv;
+    for (const auto& a : args) argv.push_back(a.c_str());
+    CbcMain1(static_cast<int>(argv.size()), argv.data(), model);
+    r.ok = true;
+    r.nodes = model.getNodeCount();
+    r.proven_infeasible = model.isProvenInfeasible();
+    r.proven_optimal = model.isProvenOptimal();
+    r.time_limited = model.isSecondsLimitReached() || model.secondaryStatus() == 4;
+    const double sense = m.maximize ? -1.0 : 1.0;
+    r.bound = sense * model.getBestPossibleObjValue();
+    const double* best = model.bestSolution();
+    if (best != nullptr && model.getNumCols() == static_cast<int>(m.columns.size())) {
+      r.x.assign(best, best + m.columns.size());
+      r.objective = sense * model.getObjValue();
+    }
+  } catch (const CoinError& e) {
+    r.error = "CBC: " + e.message() + " (" + e.methodName() + ")";
+  } catch (const std::exception& e) {
+    r.error = std::string("CBC: ") + e.what();
+  } catch (...) {
+    r.error = "CBC: unknown exception";
+  }
+  return r;
+}
+
+}  // namespace
+
+SolveOutcome solveWithCbc(const MilpModel& model, const SolveOptions& opt,
+                          const std::vector<std::pair<int, double>>& start) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SolveOutcome o;
+  o.rows = static_cast<int>(model.rows.size());
+  o.columns = static_cast<int>(model.columns.size());
+  o.integers = model.numIntegers();
+  if (const auto problems = model.validate(); !problems.empty()) {
+    o.status = SolveStatus::Error;
+    o.message = "invalid model: " + problems.front();
+    return o;
+  }
+  bool preprocess = opt.preprocess;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    RawResult r = runCbc(model, opt, preprocess, start);
+    o.nodes += r.nodes;
+    o.used_start = r.used_start;
+    if (!r.ok) {
+      o.status = SolveStatus::Error;
+      o.message = r.error;
+      break;
+    }
+    if (r.x.empty()) {
+      if (r.proven_infeasible && preprocess) {  // preprocessing can claim this wrongly
+        o.message = "infeasible with preprocessing; re-solving without";
+        preprocess = false;
+        o.resolved_without_preprocessing = true;
+        continue;
+      }
+      o.status = r.proven_infeasible ? SolveStatus::Infeasible : SolveStatus::NoSolution;
+      o.best_bound = r.bound;
+      break;
+    }
+    std::vector<double> x = polish(model, r.x);
+    const double obj = x.empty() ? 0.0 : model.objective(x);
+    const Violation v = x.empty() ? Violation{kInf, "fixed-integer LP infeasible"} : model.check(x);
+    const bool wrong = v.max_abs > opt.feasibility_tol ||
+                       std::abs(obj - r.objective) > 1e-4 * (1.0 + std::abs(r.objective));
+    o.max_violation = v.max_abs;
+    o.worst_row = v.where;
+    if (wrong && preprocess) {
+      o.message = "returned point failed the check (" + v.where + ", objective " +
+                  std::to_string(obj) + " vs " + std::to_string(r.objective) +
+                  "); re-solving without preprocessing";
+      preprocess = false;
+      o.resolved_without_preprocessing = true;
+      continue;
+    }
+    if (v.max_abs > opt.feasibility_tol) {
+      o.status = SolveStatus::Error;
+      o.message = "solution violates " + v.where + " by " + std::to_string(v.max_abs);
+      break;
+    }
+    o.x = std::move(x);
+    o.objective = obj;
+    // The bound is CBC's; the incumbent may improve slightly by polishing.
+    o.best_bound = model.maximize ? std::max(r.bound, obj) : std::min(r.bound, obj);
+    o.gap = std::abs(o.best_bound - obj) / std::max(1e-9, std::abs(obj));
+    o.status = (r.time_limited && o.gap > opt.rel_gap) ? SolveStatus::TimeLimit : SolveStatus::Optimal;
+    break;
+  }
+  o.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return o;
+}
+
+std::string describe(const SolveOutcome& o) {
+  std::ostringstream s;
+  s << "milp " << toString(o.status) << ": rows " << o.rows << ", columns " << o.columns
+    << ", integers " << o.integers << ", time " << o.time_s << " s, gap " << 100.0 * o.gap
+    << " %, nodes " << o.nodes << ", objective " << o.objective << ", max violation "
+    << o.max_violation;
+  if (o.used_start) s << ", MIP start given";
+  if (o.resolved_without_preprocessing) s << ", re-solved without preprocessing";
+  if (!o.message.empty()) s << " (" << o.message << ")";
+  return s.str();
+}
+
+}  // namespace gei::milp

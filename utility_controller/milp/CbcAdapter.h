@@ -1,0 +1,60 @@
+#pragma once
+// The only place that sees CBC: solves a MilpModel and returns the outcome as
+// data. CBC/COIN exceptions are caught here. Every returned point is polished
+// (integers rounded and fixed, LP re-solved) and checked against the model's own
+// rows; a wrong one, or an "infeasible" from preprocessing, triggers a re-solve
+// without preprocessing.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "utility_controller/milp/MilpModel.h"
+
+namespace gei::milp {
+
+enum class SolveStatus {
+  Optimal,         // within the relative gap
+  TimeLimit,       // stopped at the time limit with an incumbent
+  Infeasible,      // proven infeasible (confirmed without preprocessing)
+  NoSolution,      // stopped without any incumbent
+  Error            // adapter or solver failure (message says what)
+};
+const char* toString(SolveStatus s);
+
+struct SolveOptions {
+  double time_limit_s = 45.0;
+  double rel_gap = 0.005;
+  int threads = 2;
+  bool deterministic = true;  // CBC's deterministic parallel mode (threads + 100)
+  bool preprocess = true;
+  double feasibility_tol = 1e-5;  // max row/bound violation accepted after polishing
+  int log_level = 0;              // CBC's own log on stdout (0 = quiet)
+};
+
+struct SolveOutcome {
+  SolveStatus status = SolveStatus::Error;
+  std::vector<double> x;  // column values (empty when no solution)
+  double objective = 0.0;
+  double best_bound = 0.0;
+  double gap = 0.0;  // relative
+  long nodes = 0;
+  double time_s = 0.0;
+  int rows = 0, columns = 0, integers = 0;
+  double max_violation = 0.0;
+  std::string worst_row;
+  bool resolved_without_preprocessing = false;
+  bool used_start = false;
+  std::string message;
+  bool hasSolution() const {
+    return status == SolveStatus::Optimal || status == SolveStatus::TimeLimit;
+  }
+};
+
+// `start`: (column, value) pairs of a MIP start (integers suffice); may be empty.
+SolveOutcome solveWithCbc(const MilpModel& model, const SolveOptions& opt,
+                          const std::vector<std::pair<int, double>>& start = {});
+
+// One line for the log: status, size, time, gap, nodes, objective.
+std::string describe(const SolveOutcome& o);
+
+}  // namespace gei::milp
