@@ -70,8 +70,7 @@ class IslandOde {
     d[0] = dw_dot;
     for (int i = 0; i < n_; ++i) {
       const auto& g = gfms_[static_cast<size_t>(i)];
-      d[pm(i)] = (g.p_set_kw - g.params.droop_pu * g.params.s_rated_kva * dwOf(y, i) -
-                  y[pm(i)]) /
+      d[pm(i)] = (g.p_set_kw - g.params.droop_pu * g.params.s_rated_kva * dwOf(y, i) - y[pm(i)]) /
                  g.params.governor_tau_s;
       d[energy(i)] = pe(y, i, dw_dot) / 3600.0;
     }
@@ -166,7 +165,8 @@ IslandSimResult simulateIsland(const std::vector<GfmUnit>& gfms, const IslandSta
   r.f_start_hz = initial.f_hz;  // before the t = 0 step (and before a TG join)
   r.f_min_hz = r.f_max_hz = f_nom * (1.0 + y[0]);
   r.gfms.resize(gfms.size());
-  for (int i = 0; i < n; ++i) r.gfms[static_cast<size_t>(i)].name = gfms[static_cast<size_t>(i)].name;
+  for (int i = 0; i < n; ++i)
+    r.gfms[static_cast<size_t>(i)].name = gfms[static_cast<size_t>(i)].name;
 
   const long window = std::max(1L, std::lround(options.rocof_window_s / dt));
   std::deque<double> f_hist;  // the last `window` + 1 grid frequencies
@@ -194,8 +194,8 @@ IslandSimResult simulateIsland(const std::vector<GfmUnit>& gfms, const IslandSta
     f_hist.push_back(f);
     if (static_cast<long>(f_hist.size()) > window + 1) f_hist.pop_front();
     if (static_cast<long>(f_hist.size()) == window + 1) {
-      r.rocof_window_hz_s = largerMagnitude(r.rocof_window_hz_s,
-                                            (f_hist.back() - f_hist.front()) / (window * dt));
+      r.rocof_window_hz_s =
+          largerMagnitude(r.rocof_window_hz_s, (f_hist.back() - f_hist.front()) / (window * dt));
     }
     std::vector<double> pe(gfms.size());
     for (int i = 0; i < n; ++i) {

@@ -39,11 +39,11 @@ struct IslandState {
 
 struct IslandSimOptions {
   double duration_s = 900.0;
-  double dt_s = 0.005;            // <= 0.01
-  double rocof_window_s = 0.1;    // window of the relay-style (averaged) RoCoF
-  double trace_every_s = 0.0;     // > 0: record a trace point this often
+  double dt_s = 0.005;          // <= 0.01
+  double rocof_window_s = 0.1;  // window of the relay-style (averaged) RoCoF
+  double trace_every_s = 0.0;   // > 0: record a trace point this often
   double f_nom_hz = kNominalFrequencyHz;
-  bool tg_connected = false;      // island joined to the TG: frequency fixed at f_nom
+  bool tg_connected = false;  // island joined to the TG: frequency fixed at f_nom
 };
 
 enum class SimStatus { kOk, kDiverged };
@@ -68,7 +68,7 @@ struct IslandSimResult {
   SimStatus status = SimStatus::kOk;
   std::string message;  // why, when not kOk
   // Frequency summary; every GFM of the island sees this same frequency.
-  double f_start_hz = 0.0;  // at t = 0, before any step
+  double f_start_hz = 0.0;                 // at t = 0, before any step
   double f_min_hz = 0.0, t_f_min_s = 0.0;  // nadir
   double f_max_hz = 0.0, t_f_max_s = 0.0;  // zenith (load decreases)
   double f_end_hz = 0.0;                   // at the end of the interval (QSS)
@@ -83,9 +83,9 @@ struct IslandSimResult {
   // against a 60 Hz reference (for the SSW synchronizer's angle difference).
   double phase_advance_deg = 0.0;
   std::vector<GfmSummary> gfms;
-  double tg_p_end_kw = 0.0;     // TG output at the end (tg_connected only)
+  double tg_p_end_kw = 0.0;  // TG output at the end (tg_connected only)
   double tg_energy_kwh = 0.0;
-  IslandState final_state;      // the next interval's initial state
+  IslandState final_state;  // the next interval's initial state
   std::vector<TracePoint> trace;
 };
 

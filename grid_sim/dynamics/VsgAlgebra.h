@@ -20,8 +20,7 @@ inline double qssDeviationHz(double dp_kw, const VsgParams& p,
 
 // RoCoF_frequency at t = 0+: f* dP / (2 H S), Hz/s (the paper's form omits f*, giving
 // pu/s; we use Hz/s).
-inline double rocofHzPerS(double dp_kw, const VsgParams& p,
-                          double f_nom_hz = kNominalFrequencyHz) {
+inline double rocofHzPerS(double dp_kw, const VsgParams& p, double f_nom_hz = kNominalFrequencyHz) {
   return -f_nom_hz * dp_kw / (2.0 * p.inertia_h_s * p.s_rated_kva);
 }
 

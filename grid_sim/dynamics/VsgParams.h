@@ -29,10 +29,10 @@ namespace gei::dynamics {
 inline constexpr double kNominalFrequencyHz = 60.0;
 
 struct VsgParams {
-  double s_rated_kva = 24.5;      // S, rated apparent power (all three phases)
-  double inertia_h_s = 5.0;      // H
-  double damping_pu = 20.0;      // D
-  double droop_pu = 100.0;        // k_f
+  double s_rated_kva = 24.5;    // S, rated apparent power (all three phases)
+  double inertia_h_s = 5.0;     // H
+  double damping_pu = 20.0;     // D
+  double droop_pu = 100.0;      // k_f
   double governor_tau_s = 0.5;  // T_g
 };
 
@@ -48,8 +48,7 @@ inline void validate(const VsgParams& p, const std::string& what) {
   need(p.inertia_h_s > 0.0, "inertia_h_s", "> 0", p.inertia_h_s);
   need(p.damping_pu >= 0.0, "damping_pu", ">= 0", p.damping_pu);
   need(p.droop_pu >= 0.0, "droop_pu", ">= 0", p.droop_pu);
-  need(p.damping_pu + p.droop_pu > 0.0, "damping_pu + droop_pu", "> 0",
-       p.damping_pu + p.droop_pu);
+  need(p.damping_pu + p.droop_pu > 0.0, "damping_pu + droop_pu", "> 0", p.damping_pu + p.droop_pu);
   need(p.governor_tau_s > 0.0, "governor_tau_s", "> 0", p.governor_tau_s);
 }
 

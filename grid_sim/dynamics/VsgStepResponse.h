@@ -6,8 +6,8 @@
 // a second-order system with a zero at -1/T_g; the zero is why the nadir overshoots the
 // QSS deviation even when the poles are well damped. Header-only so that the MPC can use
 // it (through VsgAlgebra.h) without linking grid_sim.
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numbers>
 
@@ -93,9 +93,9 @@ class VsgStepResponse {
   double tg_;
   double qss_hz_ = 0.0, wn2_ = 0.0, sigma_ = 0.0;
   Kind kind_ = Kind::kUnder;
-  double wd_ = 0.0, c_ = 0.0;                        // under-damped
+  double wd_ = 0.0, c_ = 0.0;                         // under-damped
   double r1_ = 0.0, r2_ = 0.0, c1_ = 0.0, c2_ = 0.0;  // over-damped
-  double kc_ = 0.0;                                  // critically damped
+  double kc_ = 0.0;                                   // critically damped
   double peak_s_ = kNever;
 };
 

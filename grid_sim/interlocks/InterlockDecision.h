@@ -8,7 +8,7 @@ namespace gei::interlocks {
 
 enum class InterlockCode {
   kAccepted,
-  kEswBothSidesEnergized,  // an ESW would tie two live sides without a synchronism check
+  kEswBothSidesEnergized,   // an ESW would tie two live sides without a synchronism check
   kSswFrequencyDifference,  // |f_a - f_b| beyond the synchronism limit
   kSswVoltageDifference,    // |V_a - V_b| beyond the synchronism limit
   kSswAngleNotReached,      // the slipping angle cannot come within the limit in the window

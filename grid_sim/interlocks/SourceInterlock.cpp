@@ -27,9 +27,9 @@ InterlockDecision checkBlockEnergization(const std::string& block,
                    (s.why_not.empty() ? "" : " (" + s.why_not + ")");
   }
   d.code = InterlockCode::kBlockWithoutSource;
-  d.reason = "block " + block + " refused: its island has no available source" +
-             (unavailable.empty() ? std::string(" (none connected)")
-                                  : "; unavailable: " + unavailable);
+  d.reason =
+      "block " + block + " refused: its island has no available source" +
+      (unavailable.empty() ? std::string(" (none connected)") : "; unavailable: " + unavailable);
   return d;
 }
 

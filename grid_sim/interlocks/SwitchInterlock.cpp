@@ -52,8 +52,8 @@ double wrapAngleDeg(double a) {
 InterlockDecision checkEswClose(const std::string& sw, const SideState& a, const SideState& b) {
   if (a.energized && b.energized) {
     return refuse(InterlockCode::kEswBothSidesEnergized,
-                  "ESW " + sw + " refused: both sides are energized (" + a.name + " and " +
-                      b.name + "); an ESW has no synchronism check, tie live sides with an SSW");
+                  "ESW " + sw + " refused: both sides are energized (" + a.name + " and " + b.name +
+                      "); an ESW has no synchronism check, tie live sides with an SSW");
   }
   return energizingClose("ESW " + sw, a, b);
 }
@@ -65,8 +65,9 @@ InterlockDecision checkSswClose(const std::string& sw, const SideState& a, const
       !(lim.voltage_pct > 0.0) || !(lim.angle_deg > 0.0 && lim.angle_deg < 180.0) ||
       !(lim.assist_slip_hz >= 0.0 && lim.assist_slip_hz < lim.frequency_hz)) {
     return refuse(InterlockCode::kInvalidRequest,
-                  who + " refused: synchronism limits must be positive (angle below 180 deg, "
-                        "assist slip in [0, frequency limit)) and the window finite and >= 0");
+                  who +
+                      " refused: synchronism limits must be positive (angle below 180 deg, "
+                      "assist slip in [0, frequency limit)) and the window finite and >= 0");
   }
   if (!a.energized || !b.energized) return energizingClose(who, a, b);
   if (!finiteSide(a) || !finiteSide(b)) {
@@ -113,8 +114,8 @@ InterlockDecision checkSswClose(const std::string& sw, const SideState& a, const
   }
   if (slip == 0.0) {
     return refuse(InterlockCode::kSswAngleNotReached,
-                  who + " refused: angle difference " + num(theta0, 2) +
-                      " deg outside the limit " + num(limit, 1) +
+                  who + " refused: angle difference " + num(theta0, 2) + " deg outside the limit " +
+                      num(limit, 1) +
                       " deg and the sides do not slip (equal frequencies), so it never closes");
   }
   const double travel = slip > 0.0 ? travelUp() : travelDown();
@@ -122,8 +123,9 @@ InterlockDecision checkSswClose(const std::string& sw, const SideState& a, const
   if (t_close > window_s) {
     return refuse(InterlockCode::kSswAngleNotReached,
                   who + " refused: angle difference " + num(theta0, 2) + " deg slipping at " +
-                      num(slip, 4) + " deg/s reaches the limit " + num(limit, 1) + " deg only after " +
-                      num(t_close, 1) + " s, beyond the " + num(window_s, 1) + " s window");
+                      num(slip, 4) + " deg/s reaches the limit " + num(limit, 1) +
+                      " deg only after " + num(t_close, 1) + " s, beyond the " + num(window_s, 1) +
+                      " s window");
   }
   d = accept(who + " synchronized close after " + num(t_close, 2) + " s (angle " + num(theta0, 2) +
              " deg slipping at " + num(slip, 4) + " deg/s" +

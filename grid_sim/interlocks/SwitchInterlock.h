@@ -19,11 +19,11 @@ namespace gei::interlocks {
 
 // One side of a switch when the command is applied.
 struct SideState {
-  std::string name;       // for messages, e.g. the block "B1" or "TG"
+  std::string name;  // for messages, e.g. the block "B1" or "TG"
   bool energized = false;
-  double f_hz = 60.0;     // live sides only
-  double v_pu = 1.0;      // voltage magnitude at the switch terminal (reference phase)
-  double angle_deg = 0.0; // voltage angle at the switch terminal, same reference for both
+  double f_hz = 60.0;      // live sides only
+  double v_pu = 1.0;       // voltage magnitude at the switch terminal (reference phase)
+  double angle_deg = 0.0;  // voltage angle at the switch terminal, same reference for both
 };
 
 // IEEE 1547-2018 Table 5 for DER up to 500 kVA; field names as the scenario's

@@ -34,8 +34,7 @@ IslandSimOptions opts(double duration_s, double dt_s = 0.01) {
 // brief's acceptance), and in fact much closer; checked for several damping regimes.
 TEST(dynamics_IslandSimulator, SingleGfmStepMatchesAnalytic) {
   const std::vector<GfmUnit> cases = {unit("k40"), unit("scenario", 5, 20, 100, 0.5),
-                                      unit("light", 2, 5, 20, 1.0),
-                                      unit("critical", 5, 40, 5, 0.5),
+                                      unit("light", 2, 5, 20, 1.0), unit("critical", 5, 40, 5, 0.5),
                                       unit("over", 5, 60, 10, 0.5)};
   for (const auto& g : cases) {
     SCOPED_TRACE(g.name);
@@ -151,7 +150,8 @@ TEST(dynamics_IslandSimulator, MergedIslandMatchesEquivalentVsg) {
   const auto o = opts(60.0, 0.005);
   const auto r = simulateIsland(g, steadyState(g, 20.0, o), {{0.0, 35.0}}, o);
   const VsgStepResponse a(eq.params, 15.0);
-  EXPECT_NEAR(r.f_min_hz - r.f_start_hz, a.nadirDeviationHz(), 1e-4 * std::abs(a.nadirDeviationHz()));
+  EXPECT_NEAR(r.f_min_hz - r.f_start_hz, a.nadirDeviationHz(),
+              1e-4 * std::abs(a.nadirDeviationHz()));
   EXPECT_NEAR(r.rocof_max_hz_s, a.rocofHzPerS(0.0), 1e-9);
   EXPECT_NEAR(r.f_end_hz - r.f_start_hz, a.qssDeviationHz(), 1e-9);
   g[1].params.governor_tau_s = 0.3;
@@ -198,8 +198,8 @@ TEST(dynamics_IslandSimulator, TgIslandHoldsNominalFrequency) {
 TEST(dynamics_IslandSimulator, LoadStepOffTheGridTakesEffectAtNextInstant) {
   const std::vector<GfmUnit> island = {unit("BESS1")};
   auto o = opts(100.0, 0.01);
-  const auto r = simulateIsland(island, steadyState(island, 2.0, o),
-                                {{0.0, 2.0}, {40.004, 6.0}}, o);
+  const auto r =
+      simulateIsland(island, steadyState(island, 2.0, o), {{0.0, 2.0}, {40.004, 6.0}}, o);
   EXPECT_NEAR(r.t_f_min_s - 40.01, VsgStepResponse(island[0].params, 4.0).nadirTime_s(), 0.011);
 }
 

@@ -59,12 +59,13 @@ TEST(interlocks_Ssw, RefusesVoltageDifference) {
   const auto d = checkSswClose("S7", live("B1", 60, 1.00), live("B6", 60, 0.89), kIeee1547, 900);
   EXPECT_EQ(d.code, InterlockCode::kSswVoltageDifference);
   EXPECT_TRUE(mentions(d, "11.00 %")) << d.reason;
-  EXPECT_TRUE(checkSswClose("S7", live("B1", 60, 1.00), live("B6", 60, 0.91), kIeee1547, 900)
-                  .accepted());
+  EXPECT_TRUE(
+      checkSswClose("S7", live("B1", 60, 1.00), live("B6", 60, 0.91), kIeee1547, 900).accepted());
 }
 
 TEST(interlocks_Ssw, ClosesAtOnceWhenAngleWithinLimit) {
-  const auto d = checkSswClose("S14", live("B1", 59.9, 1, 15), live("TG", 60, 1, 0), kIeee1547, 900);
+  const auto d =
+      checkSswClose("S14", live("B1", 59.9, 1, 15), live("TG", 60, 1, 0), kIeee1547, 900);
   EXPECT_TRUE(d.accepted());
   EXPECT_EQ(d.close_at_s, 0.0);
   EXPECT_DOUBLE_EQ(d.angle_at_close_deg, 15.0);
@@ -149,8 +150,7 @@ TEST(interlocks_Ssw, CloseInstantMatchesBruteForceScan) {
   const double window = 60.0, step = 1e-4;
   for (int n = 0; n < 200; ++n) {
     const double a0 = angle(rng), f_diff = df(rng);
-    const auto d =
-        checkSswClose("S7", live("A", 60 + f_diff, 1, a0), live("B"), kIeee1547, window);
+    const auto d = checkSswClose("S7", live("A", 60 + f_diff, 1, a0), live("B"), kIeee1547, window);
     double t_scan = -1;
     for (double t = 0; t <= window; t += step) {
       if (std::abs(wrapAngleDeg(a0 + 360 * f_diff * t)) <= 20.0) {
