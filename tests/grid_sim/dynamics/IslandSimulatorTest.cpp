@@ -195,6 +195,15 @@ TEST(dynamics_IslandSimulator, TgIslandHoldsNominalFrequency) {
   EXPECT_NEAR(r.tg_energy_kwh + r.gfms[0].energy_kwh + r.gfms[1].energy_kwh, 10.0, 1e-9);
 }
 
+TEST(dynamics_IslandSimulator, TgAloneCarriesTheLoad) {
+  auto o = opts(900.0);
+  o.tg_connected = true;
+  const auto r = simulateIsland({}, steadyState({}, 0.0, o), {{0.0, 30.0}, {450.0, 10.0}}, o);
+  EXPECT_EQ(r.f_end_hz, 60.0);
+  EXPECT_NEAR(r.tg_p_end_kw, 10.0, 1e-12);
+  EXPECT_NEAR(r.tg_energy_kwh, (30.0 * 450 + 10.0 * 450) / 3600.0, 1e-9);
+}
+
 TEST(dynamics_IslandSimulator, LoadStepOffTheGridTakesEffectAtNextInstant) {
   const std::vector<GfmUnit> island = {unit("BESS1")};
   auto o = opts(100.0, 0.01);
