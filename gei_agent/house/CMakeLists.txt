@@ -1,3 +1,4 @@
 gei_library(gei_house
-  SOURCES HouseParams.cpp DayProfiles.cpp Forecast.cpp
-  DEPS gei_core nlohmann_json::nlohmann_json)
+  SOURCES HouseParams.cpp DayProfiles.cpp Forecast.cpp NlpModel.cpp NlpSolver.cpp HouseModel.cpp
+          HousePlant.cpp HouseLog.cpp GeiHouse.cpp
+  DEPS gei_core nlohmann_json::nlohmann_json PkgConfig::IPOPT)
