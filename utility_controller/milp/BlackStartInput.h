@@ -134,7 +134,7 @@ struct Options {
   int threads = 2;
   double eps_flow_kw = 0.5;       // SSW_P/SSW_Q: |flow| at the closing instant
   double eps_f_hz = 0.02;         // SSW_F: frequency agreement across a closed SSW
-  double shed_penalty = 20.0;     // weight of a shed kWh against a served kWh
+  double shed_penalty = 1000.0;   // weight of a shed kWh against a served kWh (last resort)
   int polygon_sides = 16;         // Power_capacity_limit / TG_power polygons
   double state_tolerance = 1e-6;  // slack on rows coupling to the given state
 };
