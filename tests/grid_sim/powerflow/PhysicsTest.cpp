@@ -197,3 +197,23 @@ TEST(powerflow_physics, BadRequestsAreInputErrors) {
   EXPECT_THROW(net.setSources({{"a", "zz", 1.0, 0.0}}), InputError);
   EXPECT_THROW(net.setSources({{"a", "1", 1.0, 0.0}, {"b", "1", 1.0, 0.0}}), InputError);
 }
+
+TEST(powerflow_physics, WithoutSourcesEverythingIsDeenergized) {
+  PowerFlowNetwork net(feeder::loadDss("data/ieee123/ieee123_blackstart.dss"));
+  net.setSources({});
+  auto r = net.solve();
+  EXPECT_TRUE(r.converged());
+  EXPECT_TRUE(r.nodes.empty());
+  EXPECT_TRUE(r.islands.empty());
+  size_t all_nodes = 0;
+  for (const auto& b : net.feeder().buses) all_nodes += b.phases.size();
+  EXPECT_EQ(r.deenergized.size(), all_nodes);
+  EXPECT_EQ(r.load_kva, Complex(0.0));
+  // A GFM alone on its bus (S5 open) energizes only that bus.
+  net.setSwitch("s5", false);
+  net.setSources({{"bess1", "51r", 1.0, 0.0}});
+  auto r1 = net.solve();
+  ASSERT_TRUE(r1.converged());
+  EXPECT_EQ(r1.nodes.size(), 3u);
+  EXPECT_NEAR(std::abs(r1.sources[0].total_kva), 0.0, 1e-9);
+}
