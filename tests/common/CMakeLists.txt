@@ -1,0 +1,1 @@
+gei_add_subdirectories()
