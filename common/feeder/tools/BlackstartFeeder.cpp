@@ -74,7 +74,7 @@ FeederModel makeBlackstartFeeder(const FeederModel& ieee123) {
   FeederModel m = ieee123;
   m.name = "ieee123_blackstart";
   // TG side: the substation regulator reg1a moves in front of bus 150 so that
-  // S14 (150, 150r) is the only element between the TG and the feeder.
+  // S14 (150r, 150) is the only element between the TG and the feeder.
   m.source.bus = "sourcebus";
   Transformer& reg1 = m.transformers[static_cast<size_t>(m.transformerIndex("reg1a"))];
   reg1.windings[0].bus = "sourcebus";
@@ -98,7 +98,7 @@ FeederModel makeBlackstartFeeder(const FeederModel& ieee123) {
   rename(m, "l86", "s12");   // 86-87
   m.lines.push_back(newSwitch("s5", "51r", "51"));
   m.lines.push_back(newSwitch("s13", "89r", "89"));
-  m.lines.push_back(newSwitch("s14", "150", "150r"));
+  m.lines.push_back(newSwitch("s14", "150r", "150"));
   // The normally open tie 54-94 stays open.
   Line& tie = line(m, "sw8");
   tie.bus2 = "94";

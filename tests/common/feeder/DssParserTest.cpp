@@ -163,3 +163,13 @@ TEST(feeder_parser, TapCsvErrorsNameTheLine) {
     EXPECT_NE(std::string(e.what()).find("t.csv:3"), std::string::npos);
   }
 }
+
+// The regulator lines of Run_IEEE123Bus.DSS (RPN taps, RegControl edits) give
+// the taps the project ships in kersting_taps.csv.
+TEST(feeder_parser, RunScriptTapsEqualKerstingCsv) {
+  FeederModel run = loadDss("tests/data/feeder/kersting_run_taps.dss");
+  auto taps = readTapsCsv("data/ieee123/kersting_taps.csv");
+  ASSERT_EQ(taps.size(), 7u);
+  for (const auto& t : taps) EXPECT_NEAR(xfOf(run, t.transformer).windings[1].tap_pu, t.tap_pu, 1e-12) << t.transformer;
+  for (const auto& r : run.regcontrols) EXPECT_EQ(r.max_tap_change, 0) << r.name;
+}
