@@ -91,7 +91,8 @@ FlexRange GeiHouse::estimateRange(SimSeconds t_k) {
   const HousePlan up_guess = warm ? shiftPlan(last_range_.upper_plan) : HousePlan{};
   Solved up = solve(HouseObjective::kUpperBound, in, nullptr, warm ? &up_guess : nullptr, &warm_upper_);
   // The lower bound is cold-started: its linear objective leaves the battery's timing
-  // degenerate, and a shifted warm start there took 37-77 iterations against ~25 cold.
+  // degenerate, and a shifted warm start took 37-77 iterations against ~25 cold (monotone
+  // mu) and saved nothing with adaptive mu.
   Solved lo = solve(HouseObjective::kLowerBound, in, nullptr, nullptr, nullptr);
   out.upper_status = up.status;
   out.lower_status = lo.status;

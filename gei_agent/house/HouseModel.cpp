@@ -188,31 +188,24 @@ void addRuleE(HouseProblem& hp, const HouseParams& p, const HouseState& s0, cons
   }
 }
 
-// Ramp rows for one of the split powers: sign = +1 for charge, -1 for discharge:
-//   P_x[k] - P_x[k-1] = (sign (P_b[k] - P_b[k-1]) + s[k] - s[k-1]) / 2 in [-ramp, ramp].
-static void addRampRows(HouseProblem& hp, const char* family, double sign, double ramp_kw, double prev0_kw) {
+/// Rule_charge_rate_max and Rule_discharge_rate_max:
+///   -dP_C,max <= P_C[k] - P_C[k-1] <= dP_C,max,  -dP_D,max <= P_D[k] - P_D[k-1] <= dP_D,max.
+/// Written on the net power instead: |P_b[k] - P_b[k-1]| <= min(dP_C,max, dP_D,max), one
+/// linear row per interval. Since P_C = max(P_b, 0) and P_D = max(-P_b, 0) are 1-Lipschitz
+/// in P_b, every plan meeting it meets both of the paper's limits (a conservative inner
+/// approximation, stricter only when the battery swaps between charging and discharging).
+/// The split form (differences of the smoothed |P_b|, curvature ~1/delta) made Ipopt stall
+/// at the iteration limit on about a quarter of the lower-bound solves.
+void addRuleChargeDischargeRateMax(HouseProblem& hp, const HouseParams& p, const HouseState& s0) {
   NlpModel& m = hp.model;
   const HouseLayout& L = hp.layout;
+  const double ramp_kw = p.battery_ramp_kw_per_step;
   for (int j0 = 0; j0 < L.n; ++j0) {
-    const double shift = j0 == 0 ? prev0_kw : 0.0;
-    const int r = m.addRow(tag(family, j0), -ramp_kw + shift, ramp_kw + shift);
-    m.lin.push_back({r, L.var(j0, HouseLayout::kBatteryKw), 0.5 * sign});
-    m.sabs.push_back({r, L.var(j0, HouseLayout::kBatteryKw), 0.5});
-    if (j0 > 0) {
-      m.lin.push_back({r, L.var(j0 - 1, HouseLayout::kBatteryKw), -0.5 * sign});
-      m.sabs.push_back({r, L.var(j0 - 1, HouseLayout::kBatteryKw), -0.5});
-    }
+    const double prev_kw = j0 == 0 ? s0.battery_charge_kw - s0.battery_discharge_kw : 0.0;
+    const int r = m.addRow(tag("Rule_charge_discharge_rate_max", j0), -ramp_kw + prev_kw, ramp_kw + prev_kw);
+    m.lin.push_back({r, L.var(j0, HouseLayout::kBatteryKw), 1.0});
+    if (j0 > 0) m.lin.push_back({r, L.var(j0 - 1, HouseLayout::kBatteryKw), -1.0});
   }
-}
-
-/// Rule_charge_rate_max:  -dP_C,max <= P_C[k] - P_C[k-1] <= dP_C,max
-void addRuleChargeRateMax(HouseProblem& hp, const HouseParams& p, const HouseState& s0) {
-  addRampRows(hp, "Rule_charge_rate_max", 1.0, p.battery_ramp_kw_per_step, s0.battery_charge_kw);
-}
-
-/// Rule_discharge_rate_max:  -dP_D,max <= P_D[k] - P_D[k-1] <= dP_D,max
-void addRuleDischargeRateMax(HouseProblem& hp, const HouseParams& p, const HouseState& s0) {
-  addRampRows(hp, "Rule_discharge_rate_max", -1.0, p.battery_ramp_kw_per_step, s0.battery_discharge_kw);
 }
 
 /// lGEI POWER:  P_GEI = P_C - P_D - P_PV + P_load + P_hvac, with Rule_PV
@@ -235,10 +228,17 @@ void addLgeiPower(HouseProblem& hp, const HorizonInputs& in) {
 /// GEI_model: min sum_k (1 - beta) P_GEI[k] + beta (P_GEI[k] - P_ref[k])^2.
 /// In tracking a tiny tie-break (1e-4 per unit of curtailment squared) prefers serving
 /// the load and using the PV among the many plans that track equally well.
-void addObjective(HouseProblem& hp, HouseObjective objective, const std::vector<double>* ref_kw) {
+///
+/// In all three a tie-break of 1e-6 per K^2 pulls the supply setpoint toward the middle
+/// of its range: when the optimum switches the HVAC off (Q_hvac = 0) the setpoint has no
+/// effect at all, and that flat direction left Ipopt wandering until its iteration limit
+/// on many lower-bound solves. Its effect on the objective is below 1e-4 kW.
+void addObjective(HouseProblem& hp, HouseObjective objective, const std::vector<double>* ref_kw,
+                  double setpoint_mid_c) {
   NlpModel& m = hp.model;
   const HouseLayout& L = hp.layout;
   for (int j0 = 0; j0 < L.n; ++j0) {
+    m.obj_sq.push_back({L.var(j0, HouseLayout::kSetpoint), 1e-6, setpoint_mid_c});
     const auto net = static_cast<std::size_t>(L.var(j0, HouseLayout::kNetKw));
     switch (objective) {
       case HouseObjective::kUpperBound: m.obj_lin[net] = -1.0; break;
@@ -262,13 +262,12 @@ HouseProblem buildHouseProblem(const HouseParams& p, const HouseState& s0, const
   addRuleThermalBalanceD(hp, p, s0, in);
   addPowerOfHvac(hp, p);
   addRuleE(hp, p, s0, in);
-  addRuleChargeRateMax(hp, p, s0);
-  addRuleDischargeRateMax(hp, p, s0);
+  addRuleChargeDischargeRateMax(hp, p, s0);
   addLgeiPower(hp, in);
   if (objective == HouseObjective::kTrack && (ref_kw == nullptr || ref_kw->size() != in.temp_out_c.size())) {
     objective = HouseObjective::kLowerBound;  // callers validate; never index out of range
   }
-  addObjective(hp, objective, ref_kw);
+  addObjective(hp, objective, ref_kw, 0.5 * (p.hvac_setpoint_min_c + p.hvac_setpoint_max_c));
   // Row successors from the names ("family[...k=J]" -> "family[...k=J+1]").
   std::map<std::string, int> by_name;
   for (int r = 0; r < hp.model.numRows(); ++r) by_name[hp.model.row_names[static_cast<std::size_t>(r)]] = r;

@@ -133,7 +133,7 @@ NlpSolver::NlpSolver(NlpOptions opt) : impl_(std::make_unique<Impl>()) {
   try {
     impl_->app = IpoptApplicationFactory();
     auto o = impl_->app->Options();
-    o->SetIntegerValue("print_level", 0);
+    o->SetIntegerValue("print_level", opt.print_level);
     o->SetStringValue("sb", "yes");  // no banner
     o->SetNumericValue("tol", opt.tol);
     o->SetNumericValue("constr_viol_tol", opt.constr_viol_tol);

@@ -28,11 +28,13 @@ struct NlpResult {
 };
 
 struct NlpOptions {
-  double tol = 1e-8;
+  double tol = 1e-6;
   double constr_viol_tol = 1e-7;
   int max_iter = 300;
   double max_cpu_s = 2.0;
-  std::string mu_strategy = "monotone";  // measured faster than "adaptive" on the house problems
+  int print_level = 0;  // Ipopt console output, for debugging only
+  // "adaptive" solved lower-bound instances in 39-104 iterations where "monotone" took 400-700.
+  std::string mu_strategy = "adaptive";
 };
 
 class NlpSolver {
