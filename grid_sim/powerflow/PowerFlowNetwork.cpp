@@ -242,13 +242,21 @@ void PowerFlowNetwork::setLoadScale(double scale) {
   values_dirty_ = true;
 }
 
-void PowerFlowNetwork::setPowerInjection(const std::string& bus, int phase, double p_kw, double q_kvar) {
+void PowerFlowNetwork::setPowerInjection(const std::string& id, const std::string& bus, int phase, double p_kw,
+                                         double q_kvar) {
   int n = nodeOf(bus, phase);
-  if (n < 0) throw InputError("power flow: bus '" + bus + "' has no phase " + std::to_string(phase));
-  injections_kva_[{n, 0}] = Complex(p_kw, q_kvar);
+  if (n < 0) throw InputError("power flow: injection '" + id + "': bus '" + bus + "' has no phase " + std::to_string(phase));
+  if (!std::isfinite(p_kw) || !std::isfinite(q_kvar)) throw InputError("power flow: injection '" + id + "' is not finite");
+  injections_[id] = {n, Complex(p_kw, q_kvar)};
 }
 
-void PowerFlowNetwork::clearPowerInjections() { injections_kva_.clear(); }
+void PowerFlowNetwork::setPowerInjection(const std::string& bus, int phase, double p_kw, double q_kvar) {
+  setPowerInjection(feeder::toLower(bus) + "." + std::to_string(phase), bus, phase, p_kw, q_kvar);
+}
+
+void PowerFlowNetwork::removePowerInjection(const std::string& id) { injections_.erase(id); }
+
+void PowerFlowNetwork::clearPowerInjections() { injections_.clear(); }
 
 void PowerFlowNetwork::buildTopology() {
   Solver& s = *s_;
@@ -517,9 +525,9 @@ PowerFlowResult PowerFlowNetwork::solve(const PowerFlowOptions& opt) {
       if (a >= 0) i[a] += cur;
       if (b >= 0) i[b] -= cur;
     }
-    for (const auto& [key, skva] : injections_kva_) {
-      int k = enodeIdx(key.first);
-      if (k >= 0 && std::abs(vv[k]) > 1e-9) i[k] -= std::conj(skva * 1e3 / vv[k]);
+    for (const auto& [id, inj] : injections_) {
+      int k = enodeIdx(inj.node);
+      if (k >= 0 && std::abs(vv[k]) > 1e-9) i[k] -= std::conj(inj.s_kva * 1e3 / vv[k]);
     }
     return i;
   };
@@ -617,8 +625,8 @@ PowerFlowResult PowerFlowNetwork::solve(const PowerFlowOptions& opt) {
     Complex cur = u.model == 2 ? std::conj(u.s_va * load_scale_) / (u.vnom * u.vnom) * vu : loadUnitCurrent(u, v);
     book(u.a, kLoad, vu * std::conj(cur) / 1e3);
   }
-  for (const auto& [key, skva] : injections_kva_)
-    if (enodeIdx(key.first) >= 0) book(key.first, kInjection, skva);
+  for (const auto& [id, inj] : injections_)
+    if (enodeIdx(inj.node) >= 0) book(inj.node, kInjection, inj.s_kva);
   for (const auto& c : s.caps)
     if (enodeIdx(c.node) >= 0) book(c.node, kShunt, V(c.node) * std::conj(c.y * V(c.node)) / 1e3);
   // Lines: flows, series loss, charging.

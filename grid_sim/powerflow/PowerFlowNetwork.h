@@ -43,9 +43,13 @@ class PowerFlowNetwork {
   // Scales every feeder load (P and Q).
   void setLoadScale(double scale);
   // (2) constant-power injection at (bus, phase), generation positive (a PV);
-  // a load drawn by a house is a negative injection. Replaces any earlier value
-  // at the same (bus, phase).
+  // a load drawn by a house is a negative injection. Each `id` (e.g. "PV1",
+  // "house 35") holds one injection and replaces its own earlier value;
+  // injections of different ids at one node add up.
+  void setPowerInjection(const std::string& id, const std::string& bus, int phase, double p_kw, double q_kvar);
+  // Same with id "<bus>.<phase>".
   void setPowerInjection(const std::string& bus, int phase, double p_kw, double q_kvar);
+  void removePowerInjection(const std::string& id);
   void clearPowerInjections();
 
   PowerFlowResult solve(const PowerFlowOptions& options = {});
@@ -61,7 +65,11 @@ class PowerFlowNetwork {
   std::vector<bool> cap_on_;
   std::vector<bool> bus_loads_on_;
   double load_scale_ = 1.0;
-  std::map<std::pair<int, int>, Complex> injections_kva_;  // (node, -) -> S
+  struct Injection {
+    int node;
+    Complex s_kva;
+  };
+  std::map<std::string, Injection> injections_;  // by id
   std::vector<VoltageSource> sources_;
   bool topology_dirty_ = true;
   bool values_dirty_ = true;

@@ -91,6 +91,15 @@ TEST(powerflow_physics, PowerBalanceAtNominalLoad) {
   ASSERT_TRUE(r2.converged());
   EXPECT_NEAR(r2.injection_kva.real(), 35, 1e-9);
   EXPECT_LT(relBalance(r2), 1e-6);
+  // Injections with their own ids add up at a node; the same id replaces.
+  net.setPowerInjection("PV6", "84", 3, 12, 0);
+  net.setPowerInjection("house 84", "84", 3, -5, -1);
+  net.setPowerInjection("house 84", "84", 3, -4, -1);
+  auto r3 = net.solve();
+  ASSERT_TRUE(r3.converged());
+  EXPECT_NEAR(r3.injection_kva.real(), 35 + 12 - 4, 1e-9);
+  net.removePowerInjection("PV6");
+  EXPECT_NEAR(net.solve().injection_kva.real(), 35 - 4, 1e-9);
 }
 
 TEST(powerflow_physics, InjectionReplacesLoadExactly) {
