@@ -1,1 +1,3 @@
 gei_add_subdirectories()
+
+gei_executable(grid_sim SOURCES main.cpp DEPS gei_gridsim_app CLI11::CLI11)

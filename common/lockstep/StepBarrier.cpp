@@ -38,7 +38,8 @@ std::vector<Missing> StepBarrier::missing() const {
     const bool done = done_.count(p) > 0;
     const bool sampled = !needs_sample_ || sampled_.count(p) > 0;
     if (done && sampled) continue;
-    if (!done && !sampled) out.push_back({p, "no StepDone and no sample"});
+    if (!done && !needs_sample_) out.push_back({p, "no StepDone"});
+    else if (!done && !sampled) out.push_back({p, "no StepDone and no sample"});
     else if (!done) out.push_back({p, "sample but no StepDone"});
     else out.push_back({p, "StepDone but no sample"});
   }

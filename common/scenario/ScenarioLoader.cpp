@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <set>
 
@@ -142,8 +143,14 @@ Scenario loadScenario(const std::string& path) {
   if (controller == "greedy") s.controller = ControllerKind::kGreedy;
   else if (controller == "mpc") s.controller = ControllerKind::kMpc;
   else top.fail(top.path("controller"), "expected 'greedy' or 'mpc', got '" + controller + "'");
-  s.feeder_file = top.get<std::string>("feeder");
-  s.profiles_dir = top.get<std::string>("profiles_dir", "data");
+  // Paths in the file are relative to the file itself.
+  const auto here = std::filesystem::path(path).parent_path();
+  auto resolve = [&](const std::string& p) {
+    const std::filesystem::path fp(p);
+    return (fp.is_absolute() ? fp : here / fp).lexically_normal().string();
+  };
+  s.feeder_file = resolve(top.get<std::string>("feeder"));
+  s.profiles_dir = resolve(top.get<std::string>("profiles_dir", ".."));
 
   auto tg = top.map("transmission_grid");
   tg.onlyKeys({"bus", "s_rated_kva", "returns_at"});

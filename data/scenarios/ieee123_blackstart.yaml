@@ -9,8 +9,8 @@ dt_s: 900            # 15-minute steps (paper)
 horizon: 12          # 3-hour prediction horizon (paper)
 gei_penetration_pct: 100   # share of houses with GEI, drawn with the seed
 controller: greedy   # greedy (baseline) or mpc
-feeder: data/ieee123/ieee123_blackstart.dss
-profiles_dir: data   # weather/ and profiles/ below it
+feeder: ../ieee123/ieee123_blackstart.dss   # relative to this file
+profiles_dir: ..     # the data/ folder: weather/ and profiles/ below it
 
 transmission_grid:
   bus: "150"

@@ -1,0 +1,1 @@
+gei_library(gei_io SOURCES CsvWriter.cpp)

@@ -1,0 +1,37 @@
+#pragma once
+// What every process shares: the stop flag set by SIGINT/SIGTERM, the logger, the
+// common command-line options and where the project's data lives.
+#include <spdlog/logger.h>
+
+#include <atomic>
+#include <memory>
+#include <string>
+
+namespace CLI {
+class App;
+}
+
+namespace gei::runtime {
+
+// Installs SIGINT/SIGTERM handlers that only set an atomic flag (async-signal-safe).
+const std::atomic<bool>& installStopHandler();
+
+// A logger writing to stderr and, when log_file is not empty, to that file.
+std::shared_ptr<spdlog::logger> makeLogger(const std::string& name, const std::string& log_file);
+
+// The repository's data/ directory (compiled in; GEI_DATA_DIR overrides it).
+std::string dataDir();
+
+struct NodeOptions {
+  std::string scenario_file;
+  int domain_id = 0;
+  std::string qos_file;  // default: <data>/dds/gei_qos.xml
+  std::string out_dir;   // where logs and results go; empty = no files
+};
+
+// Adds --scenario, --domain, --qos and --out to a (sub)command.
+void addNodeOptions(CLI::App& app, NodeOptions& options);
+// Fills defaults after parsing.
+void resolveDefaults(NodeOptions& options);
+
+}  // namespace gei::runtime

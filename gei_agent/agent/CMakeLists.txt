@@ -1,0 +1,2 @@
+gei_library(gei_agent_app SOURCES AgentApp.cpp PassiveHouse.cpp
+            DEPS gei_dds gei_runtime gei_scenario gei_state gei_io gei_house spdlog::spdlog)

@@ -1,0 +1,34 @@
+#pragma once
+// A house without GEI: a plain load. It reports its forecast load as a degenerate range
+// [load, load] and draws its actual load whenever it is energized.
+#include <cstdint>
+
+#include "gei_agent/agent/HouseBehaviour.h"
+#include "gei_agent/house/DayProfiles.h"
+#include "gei_agent/house/HouseParams.h"
+
+namespace gei::agent {
+
+class PassiveHouse : public HouseBehaviour {
+ public:
+  PassiveHouse(house::HouseParams params, house::DayProfiles profiles, std::uint64_t seed);
+  bool hasGei() const override { return false; }
+  state::FlexRange estimateRange(SimSeconds t_k, int dt_s, int horizon) override;
+  MeterOutcome operate(SimSeconds t_k, int dt_s, bool served,
+                       const std::vector<double>* dispatch_kw) override;
+  void writePrivateLog(const std::string& path) const override;
+
+ private:
+  struct LogRow {
+    SimSeconds t_s;
+    bool served;
+    double load_kw;
+    double p_kw;
+  };
+  house::HouseParams params_;
+  house::DayProfiles profiles_;
+  std::uint64_t seed_;
+  std::vector<LogRow> log_;
+};
+
+}  // namespace gei::agent

@@ -1,0 +1,61 @@
+// gei_agent: one house of the co-simulation.
+//   gei_agent run --scenario S --house ID [--domain D] [--out DIR]
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "common/core/Error.h"
+#include "common/core/ExitCode.h"
+#include "common/runtime/Node.h"
+#include "common/scenario/ScenarioLoader.h"
+#include "gei_agent/agent/AgentApp.h"
+#include "gei_agent/agent/PassiveHouse.h"
+#include "gei_agent/house/DayProfiles.h"
+#include "gei_agent/house/HouseParams.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"gei_agent: a house with or without Grid Edge Intelligence"};
+  app.require_subcommand(1);
+  gei::runtime::NodeOptions node;
+  int house_id = -1;
+  auto* run = app.add_subcommand("run", "run one house in the lockstep co-simulation");
+  gei::runtime::addNodeOptions(*run, node);
+  run->add_option("--house", house_id, "house id (scenario houses[].id)")->required();
+  int exit_code = gei::kExitOk;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? gei::kExitOk : gei::kExitBadInput;
+  }
+  if (!run->parsed()) return exit_code;
+  const auto& stop = gei::runtime::installStopHandler();
+  gei::runtime::resolveDefaults(node);
+  const std::string name = "house_" + std::to_string(house_id);
+  auto log = gei::runtime::makeLogger(name, node.out_dir.empty() ? "" : node.out_dir + "/logs/" + name + ".log");
+  try {
+    auto scenario = gei::scenario::loadScenario(node.scenario_file);
+    if (scenario.house(house_id) == nullptr) {
+      throw gei::InputError(node.scenario_file + ": --house " + std::to_string(house_id) +
+                            ": no such house in scenario.houses");
+    }
+    auto params = gei::house::drawHouseParams(scenario.seed, house_id);
+    gei::house::validateHouseParams(params, name);
+    auto profiles = gei::house::loadDayProfiles(scenario.profiles_dir);
+    std::unique_ptr<gei::agent::HouseBehaviour> house;
+    const bool gei = gei::scenario::hasGei(scenario, house_id);
+    // GEI houses get the predictive model (gei_agent/house) once it is wired in;
+    // until then every house runs as the passive load it would be without GEI.
+    house = std::make_unique<gei::agent::PassiveHouse>(params, profiles, scenario.seed);
+    log->info("house {} on bus {} ({}), scenario {}", house_id, scenario.house(house_id)->bus,
+              gei ? "GEI" : "passive", scenario.name);
+    gei::agent::AgentApp agent(node, std::move(scenario), house_id, std::move(house), log);
+    return agent.run(stop);
+  } catch (const gei::InputError& e) {
+    log->error("{}", e.what());
+    return gei::kExitBadInput;
+  } catch (const std::exception& e) {
+    log->error("{}", e.what());
+    return gei::kExitRuntimeError;
+  }
+}

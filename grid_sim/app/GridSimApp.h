@@ -1,0 +1,27 @@
+#pragma once
+// The grid_sim process: owns simulated time and runs the lockstep protocol of DESIGN.md
+// (SimClock phases 2, 3, 4 with a StepDone barrier each), applies the utility's plan
+// through the interlocks, computes what happens on the feeder, and records everything.
+#include <spdlog/logger.h>
+
+#include <atomic>
+#include <memory>
+
+#include "common/runtime/Node.h"
+#include "common/scenario/Scenario.h"
+
+namespace gei::gridsim {
+
+class GridSimApp {
+ public:
+  GridSimApp(const runtime::NodeOptions& options, scenario::Scenario scenario,
+             std::shared_ptr<spdlog::logger> log);
+  int run(const std::atomic<bool>& stop);
+
+ private:
+  runtime::NodeOptions options_;
+  scenario::Scenario scenario_;
+  std::shared_ptr<spdlog::logger> log_;
+};
+
+}  // namespace gei::gridsim

@@ -1,0 +1,58 @@
+#include "grid_sim/app/RunSummary.h"
+
+#include <fstream>
+
+#include "common/scenario/ScenarioLoader.h"
+
+namespace gei::gridsim {
+
+RunSummary::RunSummary(const scenario::Scenario& s)
+    : s_(s), block_at_(s.blocks.size()), switch_at_(s.switches.size()) {}
+
+void RunSummary::step(int k, const std::vector<bool>& blocks, const std::vector<bool>& switches,
+                      bool tg_connected, int houses_served, double served_kwh) {
+  for (size_t b = 0; b < blocks.size(); ++b)
+    if (blocks[b] && !block_at_[b]) block_at_[b] = k;
+  for (size_t i = 0; i < switches.size(); ++i)
+    if (switches[i] && !switch_at_[i]) switch_at_[i] = k;
+  if (tg_connected && !tg_at_) tg_at_ = k;
+  houses_restored_.push_back(houses_served);
+  restored_kwh_ += served_kwh;
+}
+
+void RunSummary::absent(int house_id, int step, const std::string& reason) {
+  absent_.emplace(house_id, std::make_pair(step, reason));
+}
+
+void RunSummary::write(const std::string& path, double wall_s) const {
+  using nlohmann::json;
+  auto clock = [&](const std::optional<int>& k) -> json {
+    return k ? json(formatClock(s_.stepTime(*k))) : json(nullptr);
+  };
+  json j;
+  j["scenario"] = s_.name;
+  j["seed"] = s_.seed;
+  j["steps"] = s_.steps();
+  j["houses"] = s_.houses.size();
+  j["gei_houses"] = scenario::geiHouses(s_).size();
+  j["penetration"] = s_.gei_penetration_pct;
+  j["controller"] = s_.controller == scenario::ControllerKind::kMpc ? "mpc" : "greedy";
+  json blocks = json::object(), switches = json::object();
+  for (size_t b = 0; b < s_.blocks.size(); ++b) blocks[s_.blocks[b].name] = clock(block_at_[b]);
+  for (size_t i = 0; i < s_.switches.size(); ++i) switches[s_.switches[i].name] = clock(switch_at_[i]);
+  j["block_energized_at"] = blocks;
+  j["switch_closed_at"] = switches;
+  j["tg_synchronized_at"] = clock(tg_at_);
+  j["houses_restored"] = houses_restored_;
+  j["restored_load_kwh"] = std::round(restored_kwh_ * 1000.0) / 1000.0;
+  json absent = json::array();
+  for (const auto& [id, why] : absent_)
+    absent.push_back({{"house", id}, {"since_step", why.first}, {"reason", why.second}});
+  j["absent_houses"] = absent;
+  j["refused_commands"] = refused_;
+  for (const auto& [key, value] : extra_.items()) j[key] = value;
+  j["wall_s"] = std::round(wall_s * 100.0) / 100.0;
+  std::ofstream(path) << j.dump(2) << "\n";
+}
+
+}  // namespace gei::gridsim

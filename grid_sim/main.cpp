@@ -1,0 +1,58 @@
+// grid_sim: simulated time, the feeder and the recorder.
+//   grid_sim run --scenario S --out DIR [--domain D]
+//   grid_sim houses --scenario S          (house ids, one per line, for the launcher)
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "common/core/Error.h"
+#include "common/core/ExitCode.h"
+#include "common/runtime/Node.h"
+#include "common/scenario/ScenarioLoader.h"
+#include "grid_sim/app/GridSimApp.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"grid_sim: owns simulated time, applies switching, computes the feeder, records"};
+  app.require_subcommand(1);
+  gei::runtime::NodeOptions node;
+  auto* run = app.add_subcommand("run", "run the lockstep co-simulation");
+  gei::runtime::addNodeOptions(*run, node);
+  std::string houses_scenario;
+  bool with_gei = false;
+  auto* houses = app.add_subcommand("houses", "print the scenario's house ids, one per line");
+  houses->add_option("--scenario", houses_scenario, "scenario YAML file")->required();
+  houses->add_flag("--gei", with_gei, "print 'id gei|passive' per line");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? gei::kExitOk : gei::kExitBadInput;
+  }
+  if (houses->parsed()) {
+    try {
+      const auto s = gei::scenario::loadScenario(houses_scenario);
+      for (const auto& h : s.houses) {
+        std::cout << h.id;
+        if (with_gei) std::cout << (gei::scenario::hasGei(s, h.id) ? " gei" : " passive");
+        std::cout << "\n";
+      }
+      return gei::kExitOk;
+    } catch (const gei::InputError& e) {
+      std::cerr << "grid_sim houses: " << e.what() << "\n";
+      return gei::kExitBadInput;
+    }
+  }
+  const auto& stop = gei::runtime::installStopHandler();
+  gei::runtime::resolveDefaults(node);
+  auto log = gei::runtime::makeLogger("grid_sim", node.out_dir.empty() ? "" : node.out_dir + "/logs/grid_sim.log");
+  try {
+    auto scenario = gei::scenario::loadScenario(node.scenario_file);
+    gei::gridsim::GridSimApp sim(node, std::move(scenario), log);
+    return sim.run(stop);
+  } catch (const gei::InputError& e) {
+    log->error("{}", e.what());
+    return gei::kExitBadInput;
+  } catch (const std::exception& e) {
+    log->error("{}", e.what());
+    return gei::kExitRuntimeError;
+  }
+}

@@ -1,0 +1,116 @@
+#!/usr/bin/env bash
+# Runs one scenario: grid_sim, the utility and one gei_agent process per house, over DDS.
+#   launch_scripts/run_scenario.sh SCENARIO --out DIR [options]
+# Options:
+#   --controller greedy|mpc   override the scenario's controller
+#   --domain N                DDS domain id (default: derived from this script's PID)
+#   --discovery server|simple Fast DDS Discovery Server (default) or simple multicast discovery
+#   --ds-port P               discovery server port (default 11811 + domain)
+#   --bin DIR                 where the executables are (default build/bin)
+#   --skip-house ID           fault injection: never start this house's agent
+#   --kill-house ID --kill-after S   fault injection: kill that agent S seconds after start
+# Every process's log lands in DIR/logs. On Ctrl-C or a failure every child is stopped by
+# its PID. Exit code: 0 when every process ended well, else the first failure's code.
+set -uo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+usage() { sed -n '2,15p' "$0"; }
+[[ $# -ge 1 ]] || { usage; exit 2; }
+scenario="$1"; shift
+out=""; controller=""; domain=$(( ($$ % 200) + 20 )); discovery=server; ds_port=""
+bin="$root/build/bin"; skip_house=""; kill_house=""; kill_after=""
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --out) out="$2"; shift 2 ;;
+    --controller) controller="$2"; shift 2 ;;
+    --domain) domain="$2"; shift 2 ;;
+    --discovery) discovery="$2"; shift 2 ;;
+    --ds-port) ds_port="$2"; shift 2 ;;
+    --bin) bin="$2"; shift 2 ;;
+    --skip-house) skip_house="$2"; shift 2 ;;
+    --kill-house) kill_house="$2"; shift 2 ;;
+    --kill-after) kill_after="$2"; shift 2 ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "run_scenario.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
+  esac
+done
+[[ -n "$out" ]] || { echo "run_scenario.sh: --out DIR is required" >&2; exit 2; }
+[[ -f "$scenario" ]] || { echo "run_scenario.sh: scenario file '$scenario' not found" >&2; exit 2; }
+[[ "$discovery" == server || "$discovery" == simple ]] || { echo "run_scenario.sh: --discovery expects server or simple, got '$discovery'" >&2; exit 2; }
+for exe in grid_sim utility_controller gei_agent; do
+  [[ -x "$bin/$exe" ]] || { echo "run_scenario.sh: $bin/$exe missing; run launch_scripts/setup.sh" >&2; exit 2; }
+done
+mkdir -p "$out/logs"
+out="$(cd "$out" && pwd)"
+ds_port="${ds_port:-$((11811 + domain))}"
+
+houses=$("$bin/grid_sim" houses --scenario "$scenario") || exit 2
+
+declare -A pid_name=()
+pids=()
+ds_pid=""
+cleanup() {
+  local p
+  for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
+  sleep 1
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  [[ -n "$ds_pid" ]] && kill -TERM "$ds_pid" 2>/dev/null
+  wait 2>/dev/null
+}
+on_signal() { echo "run_scenario.sh: interrupted; stopping all processes" >&2; cleanup; exit 130; }
+trap on_signal INT TERM
+
+if [[ "$discovery" == server ]]; then
+  # The server binary itself (not the fastdds python wrapper), so that its PID is the
+  # process to stop.
+  fast-discovery-server -i 0 -l 127.0.0.1 -p "$ds_port" > "$out/logs/discovery_server.out" 2>&1 &
+  ds_pid=$!
+  export GEI_DISCOVERY_SERVER="127.0.0.1:$ds_port"
+  sleep 0.5
+fi
+
+start() {  # name, command...
+  local name="$1"; shift
+  "$@" > "$out/logs/$name.out" 2>&1 &
+  pids+=($!)
+  pid_name[$!]="$name"
+}
+common=(--scenario "$scenario" --domain "$domain" --out "$out")
+start grid_sim "$bin/grid_sim" run "${common[@]}"
+gs_pid=${pids[0]}
+start utility "$bin/utility_controller" run "${common[@]}" ${controller:+--controller "$controller"}
+n=0
+for h in $houses; do
+  [[ "$h" == "$skip_house" ]] && { echo "fault injection: house $h not started" > "$out/logs/house_$h.out"; continue; }
+  start "house_$h" "$bin/gei_agent" run "${common[@]}" --house "$h"
+  n=$((n + 1))
+done
+echo "run_scenario: grid_sim, utility and $n houses started (domain $domain, discovery $discovery); results in $out"
+
+killed_pid=""
+if [[ -n "$kill_house" ]]; then
+  for p in "${pids[@]}"; do [[ "${pid_name[$p]}" == "house_$kill_house" ]] && killed_pid=$p; done
+  ( sleep "${kill_after:-5}"; kill -KILL "$killed_pid" 2>/dev/null ) &
+fi
+
+# The run ends when grid_sim ends; the others follow its final clock.
+wait "$gs_pid"; rc_gs=$?
+rc=0
+[[ $rc_gs -ne 0 ]] && { echo "run_scenario: grid_sim failed with exit code $rc_gs" >&2; rc=$rc_gs; }
+deadline=$((SECONDS + 30))
+for p in "${pids[@]:1}"; do
+  while kill -0 "$p" 2>/dev/null && [[ $SECONDS -lt $deadline ]]; do sleep 0.2; done
+  if kill -0 "$p" 2>/dev/null; then
+    echo "run_scenario: ${pid_name[$p]} did not stop after the run; killing it" >&2
+    kill -KILL "$p" 2>/dev/null; wait "$p" 2>/dev/null
+    [[ $rc -eq 0 ]] && rc=1
+    continue
+  fi
+  wait "$p"; prc=$?
+  if [[ $prc -ne 0 && "$p" != "$killed_pid" ]]; then
+    echo "run_scenario: ${pid_name[$p]} failed with exit code $prc (log: $out/logs/${pid_name[$p]}.log)" >&2
+    [[ $rc -eq 0 ]] && rc=$prc
+  fi
+done
+[[ -n "$ds_pid" ]] && { kill -TERM "$ds_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null; }
+trap - INT TERM
+exit $rc

@@ -1,0 +1,93 @@
+// Keyed, per-house topics over real DDS (loopback, an isolated domain id).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <set>
+#include <thread>
+
+#include "common/dds/Endpoints.h"
+#include "idl/GeiTopicsPubSubTypes.h"
+
+using namespace std::chrono;
+using gei::msg::MeterStatus;
+using gei::msg::MeterStatusPubSubType;
+
+namespace {
+constexpr int kDomain = 171;
+const std::string kQos = "data/dds/gei_qos.xml";
+
+template <class Pred>
+bool waitUntil(gei::dds::Participant& p, Pred pred, seconds timeout = seconds(10)) {
+  const auto end = steady_clock::now() + timeout;
+  while (steady_clock::now() < end) {
+    if (pred()) return true;
+    p.waitForData(milliseconds(50));
+  }
+  return pred();
+}
+}  // namespace
+
+TEST(dds_Keyed, HouseReaderSeesOnlyItsOwnHouseAcrossManyInstances) {
+  gei::dds::Participant sim({kDomain, "grid_sim", kQos});
+  gei::dds::Participant house({kDomain, "house_42", kQos});
+  gei::dds::Writer<MeterStatusPubSubType> writer(sim, "MeterStatus");
+  gei::dds::HouseReader<MeterStatusPubSubType> mine(house, "MeterStatus", 42);
+  ASSERT_TRUE(waitUntil(house, [&] { return writer.matched() > 0 && mine.matched() > 0; }));
+
+  // 85 houses x 2 steps: far more than Fast DDS's default of 10 instances.
+  int written = 0;
+  for (int step = 0; step < 2; ++step)
+    for (int id = 1; id <= 85; ++id) {
+      MeterStatus m;
+      m.house_id(id);
+      m.step(step);
+      m.energized(id % 2 == 0);
+      m.voltage_pu(1.0);
+      ASSERT_TRUE(writer.write(m)) << "instance " << id << " refused";
+      ++written;
+    }
+  EXPECT_EQ(written, 170);
+  std::vector<MeterStatus> got;
+  ASSERT_TRUE(waitUntil(house, [&] {
+    for (auto& m : mine.takeAll()) got.push_back(m);
+    return got.size() >= 2;
+  }));
+  std::this_thread::sleep_for(milliseconds(300));  // anything else would arrive by now
+  for (auto& m : mine.takeAll()) got.push_back(m);
+  ASSERT_EQ(got.size(), 2u);
+  for (const auto& m : got) EXPECT_EQ(m.house_id(), 42);
+  EXPECT_EQ(got[0].step(), 0);
+  EXPECT_EQ(got[1].step(), 1);
+}
+
+TEST(dds_Keyed, PlainReaderOfAKeyedTopicKeepsEveryHouse) {
+  // The utility reads every house's FlexibilityRange: one instance per house must fit.
+  gei::dds::Participant a({kDomain + 1, "houses", kQos});
+  gei::dds::Participant u({kDomain + 1, "utility", kQos});
+  gei::dds::Writer<gei::msg::FlexibilityRangePubSubType> w(a, "FlexibilityRange");
+  gei::dds::Reader<gei::msg::FlexibilityRangePubSubType> r(u, "FlexibilityRange");
+  ASSERT_TRUE(waitUntil(u, [&] { return w.matched() > 0 && r.matched() > 0; }));
+  for (int id = 1; id <= 85; ++id) {
+    gei::msg::FlexibilityRange m;
+    m.house_id(id);
+    m.step(0);
+    m.lower_kw(std::vector<double>(12, 1.0));
+    m.upper_kw(std::vector<double>(12, 2.0));
+    ASSERT_TRUE(w.write(m));
+  }
+  std::set<int> ids;
+  ASSERT_TRUE(waitUntil(u, [&] {
+    for (auto& m : r.takeAll()) ids.insert(m.house_id());
+    return ids.size() == 85;
+  }));
+}
+
+TEST(dds_Keyed, SequenceBoundIsEnforcedAtWrite) {
+  gei::dds::Participant a({kDomain + 2, "house_1", kQos});
+  gei::dds::Writer<gei::msg::FlexibilityRangePubSubType> w(a, "FlexibilityRange");
+  gei::msg::FlexibilityRange m;
+  m.house_id(1);
+  m.lower_kw(std::vector<double>(49, 0.0));  // the IDL bound is 48
+  m.upper_kw(std::vector<double>(49, 0.0));
+  EXPECT_FALSE(w.write(m));
+}

@@ -1,0 +1,1 @@
+gei_test(test_lockstep SOURCES StepBarrierTest.cpp DEPS gei_lockstep LABELS unit)

@@ -1,0 +1,1 @@
+gei_test(test_greedy SOURCES GreedyPolicyTest.cpp DEPS gei_greedy LABELS unit)

@@ -1,0 +1,93 @@
+#include "utility_controller/greedy/GreedyPolicy.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "common/scenario/ScenarioLoader.h"
+
+using gei::greedy::planGreedy;
+
+namespace {
+struct Fixture {
+  gei::scenario::Scenario s = gei::scenario::loadScenario("data/scenarios/ieee123_blackstart.yaml");
+  gei::state::GridSnapshot grid;
+  std::map<int, gei::state::FlexRange> ranges;
+  gei::greedy::PvForecast pv;
+  Fixture() {
+    grid.switch_closed.assign(s.switches.size(), false);
+    grid.block_energized.assign(s.blocks.size(), false);
+    grid.block_island.assign(s.blocks.size(), -1);
+    for (size_t g = 0; g < s.gfms.size(); ++g) {
+      grid.block_energized[s.gfms[g].block] = true;
+      grid.block_island[s.gfms[g].block] = static_cast<int>(g);
+      grid.gfms.push_back({s.gfms[g].name});
+    }
+    pv.assign(s.pvs.size(), std::vector<double>(12, 0.0));
+  }
+  void houseLoad(double kw) {
+    for (const auto& h : s.houses) ranges[h.id] = {std::vector<double>(12, kw), std::vector<double>(12, kw + 1)};
+  }
+  bool closes(const gei::state::PlanDecision& p, const std::string& sw) {
+    return std::find(p.close_switches.begin(), p.close_switches.end(), sw) != p.close_switches.end();
+  }
+};
+}  // namespace
+
+TEST(greedy_Policy, FirstStepClosesTheEswsNextToTheGfms) {
+  Fixture f;
+  f.houseLoad(0.5);  // B4 has 16 houses: 8 kW, within 0.9 x 24.5 kVA
+  const auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
+  EXPECT_TRUE(f.closes(p, "S5"));
+  EXPECT_TRUE(f.closes(p, "S13"));
+  EXPECT_EQ(p.close_switches.size(), 2u);
+  // Houses of B4 are served at their lower bound.
+  ASSERT_TRUE(p.dispatch_kw.count(38));
+  EXPECT_DOUBLE_EQ(p.dispatch_kw.at(38)[0], 0.5);
+}
+
+TEST(greedy_Policy, ABlockBeyondCapacityWaits) {
+  Fixture f;
+  f.houseLoad(5.0);  // 16 houses x 5 kW in B4 >> 24.5 kVA
+  const auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
+  EXPECT_FALSE(f.closes(p, "S5"));
+  EXPECT_TRUE(p.served_houses.empty() ||
+              std::none_of(p.served_houses.begin(), p.served_houses.end(), [](int id) { return id == 38; }));
+}
+
+TEST(greedy_Policy, NeverClosesAnEswBetweenEnergizedBlocks) {
+  Fixture f;
+  f.houseLoad(0.0);
+  f.grid.block_energized.assign(f.s.blocks.size(), true);
+  for (auto& i : f.grid.block_island) i = 0;
+  const auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
+  for (const auto& sw : p.close_switches)
+    for (const auto& w : f.s.switches)
+      if (w.name == sw) {
+        EXPECT_EQ(w.type, gei::scenario::SwitchType::kSsw) << sw;
+      }
+}
+
+TEST(greedy_Policy, MergesIslandsAndRejoinsTheTgOnlyWhenAvailable) {
+  Fixture f;
+  f.houseLoad(0.0);
+  for (size_t b = 0; b < f.s.blocks.size(); ++b) {
+    const auto& n = f.s.blocks[b].name;
+    if (n == "TG") continue;
+    f.grid.block_energized[b] = true;
+    f.grid.block_island[b] = (n == "B6" || n == "B5" || n == "B9" || n == "B8" || n == "B10" || n == "B11" ||
+                              n == "G2" || n == "B7")
+                                 ? 1
+                                 : 0;
+  }
+  auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
+  EXPECT_TRUE(f.closes(p, "S7"));
+  EXPECT_FALSE(f.closes(p, "S14"));
+  f.grid.tg_available = true;
+  f.grid.block_energized[f.s.blockIndex("TG")] = true;
+  f.grid.block_island[f.s.blockIndex("TG")] = 2;
+  p = planGreedy(f.s, f.grid, f.ranges, f.pv);
+  EXPECT_TRUE(f.closes(p, "S14"));
+  // Bringing the feeder to the TG's 60 Hz.
+  for (const auto& g : p.gfms) EXPECT_NEAR(g.f_shift_hz, 0.0, 1e-9);  // no load: droop is at 60 Hz
+}

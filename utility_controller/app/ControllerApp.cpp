@@ -1,0 +1,209 @@
+#include "utility_controller/app/ControllerApp.h"
+
+#include <chrono>
+#include <cmath>
+#include <set>
+
+#include "common/core/ExitCode.h"
+#include "common/dds/Endpoints.h"
+#include "idl/GeiTopicsPubSubTypes.h"
+
+namespace gei::controller {
+
+using namespace std::chrono;
+using namespace gei::msg;
+
+std::string checkRange(const scenario::Scenario& s, int house_id, const std::vector<double>& lower,
+                       const std::vector<double>& upper) {
+  if (s.house(house_id) == nullptr) return "unknown house id " + std::to_string(house_id);
+  const auto n = static_cast<size_t>(s.horizon);
+  if (lower.size() != n || upper.size() != n)
+    return "wrong horizon length " + std::to_string(lower.size()) + "/" + std::to_string(upper.size()) +
+           " (expected " + std::to_string(n) + ")";
+  for (size_t j = 0; j < n; ++j) {
+    if (!std::isfinite(lower[j]) || !std::isfinite(upper[j]))
+      return "non-finite value at interval " + std::to_string(j + 1);
+    if (lower[j] > upper[j] + 1e-6) return "lower above upper at interval " + std::to_string(j + 1);
+  }
+  return {};
+}
+
+namespace {
+
+state::GridSnapshot toSnapshot(const scenario::Scenario& s, const GridState& g) {
+  state::GridSnapshot out;
+  out.step = g.step();
+  out.time_s = g.sim_time_s();
+  out.tg_available = g.tg_available();
+  out.tg_connected = g.tg_connected();
+  out.switch_closed.assign(s.switches.size(), false);
+  for (const auto& w : g.switches())
+    for (size_t i = 0; i < s.switches.size(); ++i)
+      if (s.switches[i].name == w.name()) out.switch_closed[i] = w.closed();
+  out.block_energized.assign(s.blocks.size(), false);
+  out.block_island.assign(s.blocks.size(), -1);
+  for (const auto& b : g.blocks()) {
+    const int i = s.blockIndex(b.name());
+    if (i < 0) continue;
+    out.block_energized[i] = b.energized();
+    out.block_island[i] = b.island();
+  }
+  out.gfms.resize(s.gfms.size());
+  for (size_t i = 0; i < s.gfms.size(); ++i) out.gfms[i].name = s.gfms[i].name;
+  for (const auto& m : g.gfms())
+    for (size_t i = 0; i < s.gfms.size(); ++i)
+      if (s.gfms[i].name == m.name())
+        out.gfms[i] = {m.name(), m.p_kw(), m.q_kvar(), m.f_hz(), m.soc(), m.energy_kwh(), m.rocof_hz_s(), m.nadir_hz()};
+  out.served_houses.assign(g.served_houses().begin(), g.served_houses().end());
+  return out;
+}
+
+}  // namespace
+
+ControllerApp::ControllerApp(const runtime::NodeOptions& options, scenario::Scenario scenario,
+                             std::string policy_name, Policy policy, PvForecaster pv_forecast,
+                             std::shared_ptr<spdlog::logger> log)
+    : options_(options), scenario_(std::move(scenario)), policy_name_(std::move(policy_name)),
+      policy_(std::move(policy)), pv_forecast_(std::move(pv_forecast)), log_(std::move(log)) {}
+
+int ControllerApp::run(const std::atomic<bool>& stop) {
+  const std::string me = "utility";
+  dds::Participant participant({options_.domain_id, me, options_.qos_file});
+  dds::Reader<SimClockPubSubType> clock_in(participant, "SimClock");
+  dds::Reader<GridStatePubSubType> grid_in(participant, "GridState");
+  dds::Reader<FlexibilityRangePubSubType> range_in(participant, "FlexibilityRange");
+  dds::Writer<ControlPlanPubSubType> plan_out(participant, "ControlPlan");
+  dds::Writer<DispatchSignalPubSubType> dispatch_out(participant, "DispatchSignal");
+  dds::Writer<StepDonePubSubType> done_out(participant, "StepDone");
+  auto stepDone = [&](int step, int phase, bool ok, const std::string& note) {
+    StepDone d;
+    d.participant(me);
+    d.step(step);
+    d.phase(phase);
+    d.ok(ok);
+    d.note(note.substr(0, 250));
+    done_out.write(d);
+  };
+  stepDone(-1, 0, true, policy_name_);
+
+  std::map<int, GridState> grid_by_step;
+  std::map<int, std::map<int, state::FlexRange>> ranges_by_step;
+  std::optional<SimClock> clock;
+  int planned = -1;
+  bool clock_seen = false;
+  const auto started = steady_clock::now();
+  std::optional<steady_clock::time_point> phase3_since;
+  // Ranges were written before the houses acknowledged phase 2; wait only for transport.
+  const auto range_wait = duration<double>(std::min(10.0, scenario_.runtime.phase_deadline_s / 2));
+
+  while (!stop.load()) {
+    participant.waitForData(milliseconds(100));
+    for (auto& g : grid_in.takeAll()) grid_by_step[g.step()] = g;
+    for (auto& r : range_in.takeAll()) {
+      const auto why = checkRange(scenario_, r.house_id(), r.lower_kw(), r.upper_kw());
+      if (!why.empty()) {
+        log_->warn("step {}: FlexibilityRange from house {} rejected: {}", r.step(), r.house_id(), why);
+        continue;
+      }
+      ranges_by_step[r.step()][r.house_id()] = {r.lower_kw(), r.upper_kw(), r.fallback()};
+    }
+    for (auto& c : clock_in.takeAll()) clock = c;
+    if (!clock) {
+      if (steady_clock::now() - started > duration<double>(scenario_.runtime.startup_deadline_s * 2)) {
+        log_->error("no SimClock from grid_sim; giving up");
+        return kExitRuntimeError;
+      }
+      continue;
+    }
+    if (!clock_seen) clock_seen = true;
+    if (clock->phase() == 0) {
+      log_->info("run finished");
+      return kExitOk;
+    }
+    if (clock_in.matched() == 0) {
+      log_->error("grid_sim is gone (SimClock writer lost); stopping");
+      return kExitRuntimeError;
+    }
+    const int k = clock->step();
+    if (clock->phase() != 3 || planned >= k) continue;
+    if (!phase3_since) phase3_since = steady_clock::now();
+
+    // Wait for this step's GridState and the ranges of every house not declared absent.
+    std::set<int> absent(clock->absent_houses().begin(), clock->absent_houses().end());
+    auto& ranges = ranges_by_step[k];
+    std::vector<int> missing;
+    for (const auto& h : scenario_.houses)
+      if (!absent.count(h.id) && !ranges.count(h.id)) missing.push_back(h.id);
+    const bool have_grid = grid_by_step.count(k) > 0;
+    const bool waited_out = steady_clock::now() - *phase3_since > range_wait;
+    if ((!missing.empty() || !have_grid) && !waited_out) continue;
+    if (!missing.empty()) {
+      std::string list;
+      for (int id : missing) list += " " + std::to_string(id);
+      log_->warn("step {}: no valid range from houses{}; they are not served", k, list);
+    }
+    if (!have_grid) {
+      log_->error("step {}: no GridState; publishing no plan", k);
+      stepDone(k, 3, false, "no GridState");
+      planned = k;
+      phase3_since.reset();
+      continue;
+    }
+
+    const auto snapshot = toSnapshot(scenario_, grid_by_step[k]);
+    const auto t0 = steady_clock::now();
+    auto plan = policy_(snapshot, ranges, pv_forecast_(snapshot.time_s));
+    plan.solve_s = duration<double>(steady_clock::now() - t0).count();
+
+    ControlPlan out;
+    out.step(k);
+    out.policy(policy_name_);
+    out.fallback(plan.fallback);
+    for (const auto& sw : plan.close_switches) {
+      SwitchCommand c;
+      c.name(sw);
+      c.close(true);
+      out.switches().push_back(c);
+    }
+    for (const auto& g : plan.gfms) {
+      GfmSetpoint sp;
+      sp.name(g.name);
+      sp.v_ref_pu(g.v_ref_pu);
+      sp.f_shift_hz(g.f_shift_hz);
+      sp.p_kw(g.p_kw);
+      out.gfms().push_back(sp);
+    }
+    for (const auto& [name, kw] : plan.pv_max_kw) {
+      PvSetpoint p;
+      p.name(name);
+      p.p_max_kw(kw);
+      out.pvs().push_back(p);
+    }
+    out.served_houses(std::vector<int32_t>(plan.served_houses.begin(), plan.served_houses.end()));
+    out.solve_s(plan.solve_s);
+    out.gap(plan.gap);
+    out.objective(plan.objective);
+    const bool ok = plan_out.write(out);
+    for (const auto& h : scenario_.houses) {
+      DispatchSignal d;
+      d.house_id(h.id);
+      d.step(k);
+      auto it = plan.dispatch_kw.find(h.id);
+      const bool served = std::binary_search(plan.served_houses.begin(), plan.served_houses.end(), h.id);
+      d.served(served && it != plan.dispatch_kw.end());
+      d.p_ref_kw(d.served() ? it->second : std::vector<double>(scenario_.horizon, 0.0));
+      dispatch_out.write(d);
+    }
+    log_->info("step {} {}: {} switch commands, {} houses served, solve {:.3f} s{}", k,
+               formatClock(snapshot.time_s), plan.close_switches.size(), plan.served_houses.size(),
+               plan.solve_s, plan.fallback ? " (FALLBACK plan)" : "");
+    stepDone(k, 3, ok, plan.fallback ? "fallback plan" : "");
+    planned = k;
+    phase3_since.reset();
+    grid_by_step.erase(grid_by_step.begin(), grid_by_step.upper_bound(k));
+    ranges_by_step.erase(ranges_by_step.begin(), ranges_by_step.upper_bound(k));
+  }
+  return kExitInterrupted;
+}
+
+}  // namespace gei::controller

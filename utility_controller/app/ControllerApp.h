@@ -1,0 +1,45 @@
+#pragma once
+// The utility_controller process: at phase 3 of every step it gathers the houses'
+// flexibility ranges (validated; invalid ones rejected and logged), asks its policy for
+// a plan, and publishes the ControlPlan and one DispatchSignal per house.
+#include <spdlog/logger.h>
+
+#include <atomic>
+#include <functional>
+#include <map>
+#include <memory>
+
+#include "common/runtime/Node.h"
+#include "common/scenario/Scenario.h"
+#include "common/state/GridSnapshot.h"
+
+namespace gei::controller {
+
+using PvForecast = std::vector<std::vector<double>>;  // [pv][interval] kW
+using Policy = std::function<state::PlanDecision(const state::GridSnapshot&,
+                                                 const std::map<int, state::FlexRange>&,
+                                                 const PvForecast&)>;
+// The utility's own forecast of its PVs for intervals 1..N from time t.
+using PvForecaster = std::function<PvForecast(SimSeconds t)>;
+
+class ControllerApp {
+ public:
+  ControllerApp(const runtime::NodeOptions& options, scenario::Scenario scenario, std::string policy_name,
+                Policy policy, PvForecaster pv_forecast, std::shared_ptr<spdlog::logger> log);
+  int run(const std::atomic<bool>& stop);
+
+ private:
+  runtime::NodeOptions options_;
+  scenario::Scenario scenario_;
+  std::string policy_name_;
+  Policy policy_;
+  PvForecaster pv_forecast_;
+  std::shared_ptr<spdlog::logger> log_;
+};
+
+// Empty when the range is usable: the horizon's length, finite values, lower <= upper
+// (within 1e-6 kW), and a known house. Else why not.
+std::string checkRange(const scenario::Scenario& s, int house_id, const std::vector<double>& lower,
+                       const std::vector<double>& upper);
+
+}  // namespace gei::controller

@@ -1,0 +1,64 @@
+// utility_controller: the utility's black-start controller.
+//   utility_controller run --scenario S [--controller greedy|mpc] [--domain D] [--out DIR]
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+
+#include "common/core/Error.h"
+#include "common/core/ExitCode.h"
+#include "common/runtime/Node.h"
+#include "common/scenario/ScenarioLoader.h"
+#include "gei_agent/house/DayProfiles.h"
+#include "utility_controller/app/ControllerApp.h"
+#include "utility_controller/greedy/GreedyPolicy.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"utility_controller: black-start MPC (or the greedy baseline) of the utility"};
+  app.require_subcommand(1);
+  gei::runtime::NodeOptions node;
+  std::string controller;
+  auto* run = app.add_subcommand("run", "run the controller in the lockstep co-simulation");
+  gei::runtime::addNodeOptions(*run, node);
+  run->add_option("--controller", controller, "greedy or mpc (default: the scenario's)")
+      ->check(CLI::IsMember({"greedy", "mpc"}));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? gei::kExitOk : gei::kExitBadInput;
+  }
+  if (!run->parsed()) return gei::kExitOk;
+  const auto& stop = gei::runtime::installStopHandler();
+  gei::runtime::resolveDefaults(node);
+  auto log = gei::runtime::makeLogger("utility", node.out_dir.empty() ? "" : node.out_dir + "/logs/utility.log");
+  try {
+    auto scenario = gei::scenario::loadScenario(node.scenario_file);
+    if (controller.empty())
+      controller = scenario.controller == gei::scenario::ControllerKind::kMpc ? "mpc" : "greedy";
+    if (controller == "mpc")
+      throw gei::InputError("--controller mpc: the MPC is not wired into this build yet; use greedy");
+    // The utility forecasts its own PVs from the scenario day's irradiance (STC 1000 W/m2).
+    auto profiles = gei::house::loadDayProfiles(scenario.profiles_dir);
+    gei::controller::PvForecaster pv_forecast = [scenario, profiles](gei::SimSeconds t) {
+      gei::controller::PvForecast out(scenario.pvs.size());
+      for (size_t i = 0; i < scenario.pvs.size(); ++i)
+        for (int j = 0; j < scenario.horizon; ++j) {
+          const double ghi = profiles.ghiWm2(t + gei::SimSeconds{j} * scenario.dt_s);
+          out[i].push_back(std::clamp(ghi / 1000.0, 0.0, 1.0) * scenario.pvs[i].p_rated_kw);
+        }
+      return out;
+    };
+    gei::controller::Policy policy = [&scenario](const gei::state::GridSnapshot& g,
+                                                 const std::map<int, gei::state::FlexRange>& r,
+                                                 const gei::controller::PvForecast& pv) {
+      return gei::greedy::planGreedy(scenario, g, r, pv);
+    };
+    gei::controller::ControllerApp app_(node, scenario, controller, policy, pv_forecast, log);
+    return app_.run(stop);
+  } catch (const gei::InputError& e) {
+    log->error("{}", e.what());
+    return gei::kExitBadInput;
+  } catch (const std::exception& e) {
+    log->error("{}", e.what());
+    return gei::kExitRuntimeError;
+  }
+}
