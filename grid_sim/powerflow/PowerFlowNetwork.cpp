@@ -202,8 +202,12 @@ void PowerFlowNetwork::setSources(std::vector<VoltageSource> sources) {
     for (size_t j = 0; j < i; ++j)
       if (sources[j].bus == src.bus) throw InputError("power flow: two sources at bus '" + src.bus + "'");
   }
+  // Only a different set of source buses changes the topology; new set points
+  // (v_pu, angle) just change the fixed voltages.
+  bool same_buses = sources.size() == sources_.size();
+  for (size_t i = 0; same_buses && i < sources.size(); ++i) same_buses = sources[i].bus == sources_[i].bus;
   sources_ = std::move(sources);
-  topology_dirty_ = true;
+  if (!same_buses) topology_dirty_ = true;
 }
 
 void PowerFlowNetwork::setTap(const std::string& transformer, double tap_pu) {
@@ -311,13 +315,6 @@ void PowerFlowNetwork::buildTopology() {
       s.src_of_enode.push_back(node_source[static_cast<size_t>(n)]);
     }
   s.n_e = static_cast<int>(s.enode.size());
-  s.v_src.resize(s.n_e - s.n_u);
-  for (int k = s.n_u; k < s.n_e; ++k) {
-    int n = s.enode[static_cast<size_t>(k)];
-    const auto& src = sources_[static_cast<size_t>(s.src_of_enode[static_cast<size_t>(k)])];
-    s.v_src[k - s.n_u] =
-        polar(src.v_pu * s.node_vbase[static_cast<size_t>(n)], src.angle_deg - 120.0 * (s.node_phase[static_cast<size_t>(n)] - 1));
-  }
   // Islands at bus level: connected buses holding at least one source.
   s.bus_island.assign(m.buses.size(), -1);
   s.islands.clear();
@@ -489,6 +486,13 @@ PowerFlowResult PowerFlowNetwork::solve(const PowerFlowOptions& opt) {
     return r;
   }
   const int nu = s.n_u, ne = s.n_e;
+  s.v_src.resize(ne - nu);
+  for (int k = nu; k < ne; ++k) {
+    int n = s.enode[static_cast<size_t>(k)];
+    const auto& src = sources_[static_cast<size_t>(s.src_of_enode[static_cast<size_t>(k)])];
+    s.v_src[k - nu] =
+        polar(src.v_pu * s.node_vbase[static_cast<size_t>(n)], src.angle_deg - 120.0 * (s.node_phase[static_cast<size_t>(n)] - 1));
+  }
   auto enodeIdx = [&](int node) { return node < 0 ? -1 : s.eidx[static_cast<size_t>(node)]; };
 
   // Initial guess: each node at its island's first source magnitude and angle.

@@ -186,6 +186,13 @@ TEST(powerflow_physics, FactorizationReusedUntilTopologyChanges) {
   net.setSwitch("sw2", false);
   net.solve();
   EXPECT_EQ(net.symbolicAnalyses(), 2);
+  // New set points at the same source bus need no new factorization.
+  net.setSources({{"tg", "150", 1.01, 2.0}});
+  auto r2 = net.solve();
+  EXPECT_EQ(net.symbolicAnalyses(), 2);
+  EXPECT_EQ(net.numericFactorizations(), 3);
+  EXPECT_NEAR(std::abs(*r2.voltage("150", 2)), 1.01, 1e-12);
+  EXPECT_NEAR(std::arg(*r2.voltage("150", 1)) * 180 / std::numbers::pi, 2.0, 1e-9);
 }
 
 TEST(powerflow_physics, NonConvergenceIsReportedNotReturned) {
