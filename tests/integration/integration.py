@@ -1,0 +1,191 @@
+#!/usr/bin/env python3
+"""Process-level tests: grid_sim, the utility and house agents over real DDS.
+
+Each test runs launch_scripts/run_scenario.sh on a small scenario in a fresh folder and
+checks what the recorder wrote. Usage: integration.py TEST (see TESTS below).
+"""
+import csv
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+FIVE = ROOT / "tests/data/scenarios/five_houses.yaml"
+HOUSES = [38, 50, 59, 90, 99]
+# Wall-clock fields: the only ones two runs may differ in.
+WALL_FIELDS = ("wall_s", "timing")
+
+
+def fail(msg):
+    print("FAIL:", msg)
+    sys.exit(1)
+
+
+def check(cond, msg):
+    if not cond:
+        fail(msg)
+
+
+def rows(run, name):
+    with open(run / name, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def variant(text_changes, name):
+    """A copy of the five-house scenario with absolute data paths and some changes."""
+    text = FIVE.read_text()
+    text = text.replace("../../../data", str(ROOT / "data"))
+    for old, new in text_changes:
+        check(old in text, f"scenario variant: '{old}' not found")
+        text = text.replace(old, new)
+    path = pathlib.Path(tempfile.mkdtemp(prefix="gei_it_")) / f"{name}.yaml"
+    path.write_text(text)
+    return path
+
+
+def run(scenario, domain, *extra, expect_rc=0):
+    out = pathlib.Path(tempfile.mkdtemp(prefix="gei_run_"))
+    # GEI_TEST_DISCOVERY=simple runs the tests without the Discovery Server.
+    cmd = [str(ROOT / "launch_scripts/run_scenario.sh"), str(scenario), "--out", str(out),
+           "--domain", str(domain), "--discovery", os.environ.get("GEI_TEST_DISCOVERY", "server"), *extra]
+    print("$", " ".join(cmd), flush=True)
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=600)
+    print(p.stdout)
+    check(p.returncode == expect_rc, f"run_scenario exit code {p.returncode}, expected {expect_rc}")
+    return out
+
+
+def test_lockstep_sequence():
+    """grid_sim + utility + 5 agents for 4 steps: the message sequence, step by step."""
+    r = run(FIVE, 131)
+    s = json.loads((r / "summary.json").read_text())
+    check(s["steps"] == 4 and s["houses"] == 5, f"summary steps/houses: {s['steps']}/{s['houses']}")
+    check(s["absent_houses"] == [], f"no house may be absent: {s['absent_houses']}")
+    clock = rows(r, "SimClock.csv")
+    done = rows(r, "StepDone.csv")
+    ranges = rows(r, "FlexibilityRange.csv")
+    plans = rows(r, "ControlPlan.csv")
+    dispatch = rows(r, "DispatchSignal.csv")
+    meter = rows(r, "MeterReading.csv")
+    status = rows(r, "MeterStatus.csv")
+    for k in range(4):
+        ks = str(k)
+        phases = [c["phase"] for c in clock if c["step"] == ks]
+        check(phases == ["2", "3", "4"], f"step {k}: clock phases {phases}, expected 2,3,4")
+        for phase, who in (("2", [f"house_{h}" for h in HOUSES]), ("3", ["utility"]),
+                           ("4", [f"house_{h}" for h in HOUSES])):
+            got = sorted(d["participant"] for d in done if d["step"] == ks and d["phase"] == phase)
+            check(got == sorted(who), f"step {k} phase {phase}: StepDone from {got}, expected {sorted(who)}")
+            check(all(d["ok"] == "1" for d in done if d["step"] == ks and d["phase"] == phase),
+                  f"step {k} phase {phase}: a StepDone says not ok")
+        rk = [x for x in ranges if x["step"] == ks]
+        check(len(rk) == 5 * 12, f"step {k}: {len(rk)} range rows, expected 5 houses x 12 intervals")
+        check(all(float(x["lower_kw"]) <= float(x["upper_kw"]) + 1e-9 for x in rk), f"step {k}: lower > upper")
+        check(sum(1 for p in plans if p["step"] == ks and p["kind"] == "solve") == 1, f"step {k}: one plan")
+        dk = [x for x in dispatch if x["step"] == ks]
+        check(len(dk) == 5 * 12, f"step {k}: {len(dk)} dispatch rows")
+        mk = {int(x["house_id"]): float(x["p_kw"]) for x in meter if x["step"] == ks}
+        check(sorted(mk) == HOUSES, f"step {k}: meter readings from {sorted(mk)}")
+        served = {int(x["house_id"]) for x in status if x["step"] == ks and x["energized"] == "1"}
+        for h in HOUSES:
+            # An unserved house draws nothing from the grid; a served one its load.
+            if h in served:
+                check(mk[h] > 0, f"step {k}: served house {h} draws {mk[h]} kW")
+            else:
+                check(mk[h] == 0, f"step {k}: unserved house {h} draws {mk[h]} kW")
+        # Dispatch is all zero for unserved houses.
+        for x in dk:
+            if x["served"] == "0":
+                check(float(x["p_ref_kw"]) == 0.0, f"step {k}: unserved house {x['house_id']} has a dispatch")
+    # Energized blocks stay energized; the GFM blocks are energized from the start.
+    blocks = rows(r, "blocks.csv")
+    by_block = {}
+    for b in blocks:
+        by_block.setdefault(b["block"], []).append(int(b["energized"]))
+    for name, seq in by_block.items():
+        check(all(a <= b for a, b in zip(seq, seq[1:])), f"block {name} de-energized: {seq}")
+    check(by_block["G1"][0] == 1 and by_block["G2"][0] == 1, "GFM blocks energized at 09:00")
+    check(s["block_energized_at"]["B4"] is not None, "B4 (next to BESS1) energized")
+    check(len(s["houses_restored"]) == 4, "houses_restored has one count per step")
+    print("PASS lockstep sequence")
+
+
+def test_deterministic():
+    """Two runs of the same scenario and seed: identical files but for wall-clock fields."""
+    a = run(FIVE, 132)
+    b = run(FIVE, 133)
+    files = sorted(p.name for p in a.glob("*.csv"))
+    check(len(files) >= 10, f"only {files} recorded")
+    for name in files:
+        check((a / name).read_bytes() == (b / name).read_bytes(), f"{name} differs between the two runs")
+    sa, sb = (json.loads((x / "summary.json").read_text()) for x in (a, b))
+    for key in WALL_FIELDS:
+        sa.pop(key, None)
+        sb.pop(key, None)
+    check(sa == sb, "summary.json differs apart from wall-clock fields")
+    print(f"PASS deterministic ({len(files)} CSV files and summary.json identical)")
+
+
+def test_house_never_starts():
+    """A house that never starts is named at the start-up deadline; the run goes on."""
+    sc = variant([("startup_deadline_s: 15", "startup_deadline_s: 4")], "never")
+    r = run(sc, 134, "--skip-house", "90")
+    s = json.loads((r / "summary.json").read_text())
+    absent = {a["house"]: a for a in s["absent_houses"]}
+    check(list(absent) == [90], f"absent houses {list(absent)}, expected [90]")
+    log = (r / "logs/grid_sim.log").read_text()
+    check("house_90 missing at the deadline" in log, "grid_sim log names house_90")
+    meter = rows(r, "MeterReading.csv")
+    check(all(m["house_id"] != "90" for m in meter), "no reading from the absent house")
+    check(len({m["step"] for m in meter}) == 4, "the run went on for 4 steps")
+    print("PASS house never starts")
+
+
+def test_house_dies_mid_run():
+    """A house killed mid-run is named at the next barrier deadline; the run goes on."""
+    sc = variant([("pacing_s: 0", "pacing_s: 1.5"), ("phase_deadline_s: 10", "phase_deadline_s: 3")], "dies")
+    r = run(sc, 135, "--kill-house", "59", "--kill-after", "4")
+    s = json.loads((r / "summary.json").read_text())
+    absent = {a["house"]: a for a in s["absent_houses"]}
+    check(list(absent) == [59], f"absent houses {list(absent)}, expected [59]")
+    check(absent[59]["since_step"] >= 0, "it died after the start")
+    meter = rows(r, "MeterReading.csv")
+    steps_59 = {int(m["step"]) for m in meter if m["house_id"] == "59"}
+    check(len(steps_59) < 4, f"house 59 read in steps {sorted(steps_59)}")
+    check(len({m["step"] for m in meter}) == 4, "the run went on for 4 steps")
+    check(sorted({int(m["house_id"]) for m in meter if m["step"] == "3"}) == [38, 50, 90, 99],
+          "the other houses carried on")
+    print("PASS house dies mid-run")
+
+
+def test_bad_scenario_exit_code():
+    """A malformed or inconsistent scenario: exit code 2 and a message naming file and field."""
+    bad = variant([("horizon: 12", "horizon: 99")], "bad")
+    for exe, args in (("grid_sim", ["run", "--scenario", str(bad)]),
+                      ("utility_controller", ["run", "--scenario", str(bad)]),
+                      ("gei_agent", ["run", "--scenario", str(bad), "--house", "38"])):
+        p = subprocess.run([str(ROOT / "build/bin" / exe), *args], capture_output=True, text=True, timeout=60)
+        check(p.returncode == 2, f"{exe}: exit code {p.returncode}, expected 2")
+        check(str(bad) in p.stderr and "scenario.horizon" in p.stderr and "expected" in p.stderr,
+              f"{exe}: message must name file, field and expectation: {p.stderr!r}")
+    p = subprocess.run([str(ROOT / "build/bin/gei_agent"), "run", "--scenario", str(FIVE), "--house", "7"],
+                       capture_output=True, text=True, timeout=60)
+    check(p.returncode == 2 and "--house 7" in p.stderr, f"unknown house: {p.returncode} {p.stderr!r}")
+    p = subprocess.run([str(ROOT / "build/bin/grid_sim"), "run", "--domain", "999", "--scenario", str(FIVE)],
+                       capture_output=True, text=True, timeout=60)
+    check(p.returncode == 2, f"bad --domain: exit code {p.returncode}")
+    print("PASS bad scenario exit code")
+
+
+TESTS = {f.__name__[5:]: f for f in (test_lockstep_sequence, test_deterministic, test_house_never_starts,
+                                     test_house_dies_mid_run, test_bad_scenario_exit_code)}
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2 or sys.argv[1] not in TESTS:
+        print("usage: integration.py " + "|".join(TESTS))
+        sys.exit(2)
+    os.chdir(ROOT)
+    TESTS[sys.argv[1]]()
