@@ -147,6 +147,7 @@ NlpSolver::NlpSolver(NlpOptions opt) : impl_(std::make_unique<Impl>()) {
     o->SetIntegerValue("mumps_mem_percent", 100);
     o->SetStringValue("hessian_approximation", "exact");
     o->SetStringValue("mu_strategy", opt.mu_strategy);
+    o->SetStringValue("mu_oracle", opt.mu_oracle);
     impl_->ok = impl_->app->Initialize() == Ipopt::Solve_Succeeded;
     if (!impl_->ok) impl_->init_message = "Ipopt initialization failed";
   } catch (const std::exception& e) {

@@ -35,6 +35,7 @@ struct NlpOptions {
   int print_level = 0;  // Ipopt console output, for debugging only
   // "adaptive" solved lower-bound instances in 39-104 iterations where "monotone" took 400-700.
   std::string mu_strategy = "adaptive";
+  std::string mu_oracle = "quality-function";  // "probing"/"loqo": no clear gain measured
 };
 
 class NlpSolver {

@@ -1,0 +1,1 @@
+gei_executable(bench_house SOURCES HouseBench.cpp DEPS gei_house)
