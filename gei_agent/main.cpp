@@ -1,5 +1,6 @@
 // gei_agent: one house of the co-simulation.
 //   gei_agent run --scenario S --house ID [--domain D] [--out DIR]
+//   gei_agent flex --house FILE --at HH:MM --out R.json   (one step offline)
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -9,8 +10,10 @@
 #include "common/runtime/Node.h"
 #include "common/scenario/ScenarioLoader.h"
 #include "gei_agent/agent/AgentApp.h"
+#include "gei_agent/agent/GeiHouseAgent.h"
 #include "gei_agent/agent/PassiveHouse.h"
 #include "gei_agent/house/DayProfiles.h"
+#include "gei_agent/house/FlexCommand.h"
 #include "gei_agent/house/HouseParams.h"
 
 int main(int argc, char** argv) {
@@ -19,6 +22,8 @@ int main(int argc, char** argv) {
   gei::runtime::NodeOptions node;
   int house_id = -1;
   auto* run = app.add_subcommand("run", "run one house in the lockstep co-simulation");
+  int flex_exit_code = gei::kExitOk;
+  gei::house::addFlexCommand(app, flex_exit_code);
   gei::runtime::addNodeOptions(*run, node);
   run->add_option("--house", house_id, "house id (scenario houses[].id)")->required();
   int exit_code = gei::kExitOk;
@@ -28,7 +33,7 @@ int main(int argc, char** argv) {
     const int rc = app.exit(e);
     return rc == 0 ? gei::kExitOk : gei::kExitBadInput;
   }
-  if (!run->parsed()) return exit_code;
+  if (!run->parsed()) return flex_exit_code;
   const auto& stop = gei::runtime::installStopHandler();
   gei::runtime::resolveDefaults(node);
   const std::string name = "house_" + std::to_string(house_id);
@@ -44,9 +49,15 @@ int main(int argc, char** argv) {
     auto profiles = gei::house::loadDayProfiles(scenario.profiles_dir);
     std::unique_ptr<gei::agent::HouseBehaviour> house;
     const bool gei = gei::scenario::hasGei(scenario, house_id);
-    // GEI houses get the predictive model (gei_agent/house) once it is wired in;
-    // until then every house runs as the passive load it would be without GEI.
-    house = std::make_unique<gei::agent::PassiveHouse>(params, profiles, scenario.seed);
+    if (gei) {
+      gei::house::GeiHouseConfig cfg;
+      cfg.horizon = scenario.horizon;
+      cfg.dt_s = scenario.dt_s;
+      house = std::make_unique<gei::agent::GeiHouseAgent>(
+          gei::house::GeiHouse(params, profiles, scenario.seed, cfg));
+    } else {
+      house = std::make_unique<gei::agent::PassiveHouse>(params, profiles, scenario.seed);
+    }
     log->info("house {} on bus {} ({}), scenario {}", house_id, scenario.house(house_id)->bus,
               gei ? "GEI" : "passive", scenario.name);
     gei::agent::AgentApp agent(node, std::move(scenario), house_id, std::move(house), log);

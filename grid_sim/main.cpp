@@ -1,6 +1,7 @@
 // grid_sim: simulated time, the feeder and the recorder.
 //   grid_sim run --scenario S --out DIR [--domain D]
 //   grid_sim houses --scenario S          (house ids, one per line, for the launcher)
+//   grid_sim powerflow --feeder F.dss [--taps T.csv] --out V.csv
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -10,6 +11,7 @@
 #include "common/runtime/Node.h"
 #include "common/scenario/ScenarioLoader.h"
 #include "grid_sim/app/GridSimApp.h"
+#include "grid_sim/powerflow/PowerflowCommand.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"grid_sim: owns simulated time, applies switching, computes the feeder, records"};
@@ -22,11 +24,14 @@ int main(int argc, char** argv) {
   auto* houses = app.add_subcommand("houses", "print the scenario's house ids, one per line");
   houses->add_option("--scenario", houses_scenario, "scenario YAML file")->required();
   houses->add_flag("--gei", with_gei, "print 'id gei|passive' per line");
+  int powerflow_exit_code = gei::kExitOk;
+  gei::powerflow::addPowerflowCommand(app, powerflow_exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? gei::kExitOk : gei::kExitBadInput;
   }
+  if (!run->parsed() && !houses->parsed()) return powerflow_exit_code;
   if (houses->parsed()) {
     try {
       const auto s = gei::scenario::loadScenario(houses_scenario);
