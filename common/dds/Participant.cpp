@@ -3,7 +3,13 @@
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <cstdlib>
 #include <mutex>
+
+#include "idl/GeiTopicsTypeObject.h"
 #include <stdexcept>
 
 namespace gei::dds {
@@ -24,13 +30,51 @@ void loadProfilesOnce(const std::string& file) {
   }
   loaded = file;
 }
+// GEI_DISCOVERY_SERVER=host:port (set by the launcher) makes this participant a client
+// of the Fast DDS Discovery Server with the default server id 0.
+void useDiscoveryServer(DomainParticipantQos& qos, const std::string& address) {
+  const auto colon = address.rfind(':');
+  if (colon == std::string::npos) {
+    throw std::runtime_error("GEI_DISCOVERY_SERVER='" + address + "': expected host:port");
+  }
+  const std::string host = address.substr(0, colon);
+  int port = 0;
+  try {
+    port = std::stoi(address.substr(colon + 1));
+  } catch (...) {
+    port = -1;
+  }
+  if (port <= 0 || port > 65535) {
+    throw std::runtime_error("GEI_DISCOVERY_SERVER='" + address + "': expected a port in 1-65535");
+  }
+  eprosima::fastrtps::rtps::RemoteServerAttributes server;
+  // The GUID prefix `fastdds discovery -i 0` uses.
+  server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");
+  eprosima::fastrtps::rtps::Locator_t locator;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, host);
+  locator.port = static_cast<uint32_t>(port);
+  server.metatrafficUnicastLocatorList.push_back(locator);
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+  discovery.m_DiscoveryServers.push_back(server);
+}
+
 }  // namespace
 
 Participant::Participant(const ParticipantOptions& options) : name_(options.name) {
   loadProfilesOnce(options.qos_file);
+  // TypeObjects let Fast DDS evaluate content filters on our types.
+  static const bool types_registered = [] {
+    registerGeiTopicsTypes();
+    return true;
+  }();
+  (void)types_registered;
   auto* factory = DomainParticipantFactory::get_instance();
   DomainParticipantQos qos = factory->get_default_participant_qos();
   qos.name(options.name);
+  if (const char* ds = std::getenv("GEI_DISCOVERY_SERVER"); ds != nullptr && *ds != 0) {
+    useDiscoveryServer(qos, ds);
+  }
   participant_ = factory->create_participant(static_cast<DomainId_t>(options.domain_id), qos);
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create DDS participant '" + options.name + "' on domain " +
@@ -55,6 +99,11 @@ Participant::~Participant() {
 }
 
 Topic& Participant::registerTopic(const std::string& topic_name, TypeSupport& type) {
+  // Announce only the TypeInformation (hashes), not the complete TypeObject: a Discovery
+  // Server, which has none of our types, segfaults in Fast DDS 2.9 building a DynamicType
+  // from a TypeObject with sequences of structs (e.g. GridState). Content filters use the
+  // locally registered TypeObjects, so they are unaffected.
+  type->auto_fill_type_object(false);
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("cannot register DDS type for topic " + topic_name);
   }
