@@ -38,7 +38,12 @@ int runFlex(const FlexOptions& opt) {
     if (opt.dispatch != "none" && opt.dispatch != "lower" && opt.dispatch != "upper" && opt.dispatch != "mid") {
       throw InputError("--dispatch: expected none, lower, upper or mid, got '" + opt.dispatch + "'");
     }
-    GeiHouse house(loadHouseParams(opt.house_file), loadDayProfiles(opt.data_dir), opt.seed);
+    if (opt.house_file.empty() == (opt.draw_id < 0)) {
+      throw InputError("flex: give exactly one of --house FILE and --draw-id ID");
+    }
+    const HouseParams params = opt.draw_id >= 0 ? drawHouseParams(opt.seed, opt.draw_id) : loadHouseParams(opt.house_file);
+    if (!opt.save_house_file.empty()) saveHouseParams(params, opt.save_house_file);
+    GeiHouse house(params, loadDayProfiles(opt.data_dir), opt.seed);
     const FlexRange range = house.estimateRange(t_k);
     std::vector<double> ref;
     const bool served = opt.dispatch != "none";
@@ -87,11 +92,13 @@ int runFlex(const FlexOptions& opt) {
 void addFlexCommand(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<FlexOptions>();
   CLI::App* cmd = app.add_subcommand("flex", "solve one house step offline: flexibility range and operation plan");
-  cmd->add_option("--house", opt->house_file, "house parameter file (JSON)")->required();
+  cmd->add_option("--house", opt->house_file, "house parameter file (JSON)");
+  cmd->add_option("--draw-id", opt->draw_id, "draw house ID from --seed instead of --house");
+  cmd->add_option("--save-house", opt->save_house_file, "write the house parameters used (JSON)");
   cmd->add_option("--at", opt->at_hhmm, "step time HH:MM")->required();
   cmd->add_option("--out", opt->out_file, "result file (JSON)")->required();
   cmd->add_option("--data", opt->data_dir, "data directory with weather/ and profiles/")->capture_default_str();
-  cmd->add_option("--seed", opt->seed, "forecast-error seed")->capture_default_str();
+  cmd->add_option("--seed", opt->seed, "scenario seed (forecast errors; house draw)")->capture_default_str();
   cmd->add_option("--dispatch", opt->dispatch, "none (unserved) | lower | upper | mid")->capture_default_str();
   cmd->callback([opt, &exit_code]() { exit_code = runFlex(*opt); });
 }

@@ -53,6 +53,21 @@ TEST(house_flex, WritesRangeAndOperationPlan) {
   std::remove(house.c_str());
 }
 
+TEST(house_flex, DrawnHouseMatchesSavedFile) {
+  const std::string saved = "/tmp/house_flex_saved.json", out = "/tmp/house_flex_drawn_out.json";
+  ASSERT_EQ(runCli({"flex", "--draw-id", "52", "--seed", "9", "--save-house", saved, "--at", "09:00", "--out", out}),
+            gei::kExitOk);
+  EXPECT_DOUBLE_EQ(loadHouseParams(saved).pv_rated_kw, drawHouseParams(9, 52).pv_rated_kw);
+  std::ifstream in(out);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["operation"]["mode"], "min_consumption");
+  const auto lower = j["range"]["lower_kw"].get<std::vector<double>>();
+  const auto plan = j["operation"]["plan"]["net_kw"].get<std::vector<double>>();
+  EXPECT_NEAR(plan[0], lower[0], 1e-9) << "unserved operation is the lower-bound plan";
+  std::remove(saved.c_str());
+  std::remove(out.c_str());
+}
+
 TEST(house_flex, BadInputGivesExitCode2) {
   const std::string house = "/tmp/house_flex_bad_house.json", out = "/tmp/house_flex_bad_out.json";
   {
@@ -65,5 +80,7 @@ TEST(house_flex, BadInputGivesExitCode2) {
   EXPECT_EQ(runCli({"flex", "--house", "/nonexistent.json", "--at", "10:00", "--out", out}), gei::kExitBadInput);
   EXPECT_EQ(runCli({"flex", "--house", house, "--at", "10:00", "--out", out, "--dispatch", "max"}),
             gei::kExitBadInput);
+  EXPECT_EQ(runCli({"flex", "--house", house, "--draw-id", "3", "--at", "10:00", "--out", out}), gei::kExitBadInput);
+  EXPECT_EQ(runCli({"flex", "--at", "10:00", "--out", out}), gei::kExitBadInput);
   std::remove(house.c_str());
 }
