@@ -238,3 +238,21 @@ TEST(house_fallback, InfeasibleStateFallsBackFlaggedNeverNaN) {
   EXPECT_TRUE(r2.fallback());
   for (std::size_t j = 0; j < 12; ++j) ASSERT_TRUE(std::isfinite(r2.lower_kw[j]) && std::isfinite(r2.upper_kw[j]));
 }
+
+TEST(house_agent, SameSeedSameRunDifferentSeedDifferentMeter) {
+  auto run = [](std::uint64_t seed) {
+    GeiHouse h(drawHouseParams(4, 20), day(), seed);
+    std::vector<double> meter;
+    for (gei::SimSeconds t = 10 * 3600; t < 11 * 3600; t += 900) {
+      const FlexRange r = h.estimateRange(t);
+      std::vector<double> mid(12);
+      for (std::size_t j = 0; j < 12; ++j) mid[j] = 0.5 * (r.lower_kw[j] + r.upper_kw[j]);
+      meter.push_back(h.operate(t, true, &mid).p_kw);
+      meter.push_back(r.upper_kw[5]);
+    }
+    return meter;
+  };
+  const auto a = run(4), b = run(4), c = run(5);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);  // the forecast errors differ
+}
