@@ -80,6 +80,23 @@ std::vector<std::string> validate(const BlackStartInput& in) {
         e.push_back(where("lines", i, "from/to") + ": ends are not in the blocks of switch " + s.name);
     }
   }
+  // The lines inside the blocks must form trees (LinDist3Flow is radial and the
+  // model relies on it, see linePower12 in BlackStartModel.cpp).
+  {
+    std::vector<int> parent(net.buses.size());
+    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+    auto find = [&parent](int b) {
+      while (parent[b] != b) b = parent[b] = parent[parent[b]];
+      return b;
+    };
+    for (std::size_t i = 0; i < net.lines.size(); ++i) {
+      const auto& l = net.lines[i];
+      if (l.switch_index >= 0 || l.from < 0 || l.from >= nb || l.to < 0 || l.to >= nb) continue;
+      const int a = find(l.from), b = find(l.to);
+      if (a == b) e.push_back(where("lines", i, "from/to") + ": closes a loop inside a block (expected a radial block)");
+      parent[a] = b;
+    }
+  }
   for (std::size_t i = 0; i < net.switches.size(); ++i) {
     const auto& s = net.switches[i];
     if (s.block_a < 0 || s.block_a >= nblk || s.block_b < 0 || s.block_b >= nblk ||

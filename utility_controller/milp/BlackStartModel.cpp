@@ -147,6 +147,9 @@ class Builder {
   double zBaseOhm() const { return net_.base_kv_ll * net_.base_kv_ll * 1000.0 / net_.base_kva; }
   double sBasePhaseKva() const { return net_.base_kva / 3.0; }
   double vMaxPu2() const { return 1.1025; }
+  // Voltage columns (v, dv) hold kVScale * pu^2: with pu^2 columns the drop
+  // coefficients (~1e-5 per kW) made Clp's LP 15x slower.
+  static constexpr double kV = ModelIndex::kVScale;
 
   void addColumns() {
     auto& x = ix();
@@ -202,7 +205,7 @@ class Builder {
           c.q_kvar[p][k] = milp().addColumn(tag("q_gfm", who + ",ph=" + kPhaseName[p], k), -s3, s3);
         }
         c.e_kwh.push_back(milp().addColumn(tag("e_gfm", who, k), 0.0, G.e_max_kwh));
-        c.dv_pu2.push_back(milp().addColumn(tag("dv_gfm", who, k), -kInf, kInf));
+        c.dv_pu2.push_back(milp().addColumn(tag("dv_gfm_scaled", who, k), -kInf, kInf));
         c.dfqss_hz.push_back(milp().addColumn(tag("dfqss_gfm", who, k), -kInf, kInf));
         c.f_hz.push_back(milp().addColumn(tag("f_gfm", who, k), 0.0, kInf));
         c.shift_hz.push_back(milp().addColumn(tag("shift_gfm", who, k), -kInf, kInf));
@@ -279,7 +282,7 @@ class Builder {
         if (!net_.buses[b].phases[p]) continue;
         for (int k = 0; k < n_; ++k)
           x.bus_v_pu2[b][p][k] = milp().addColumn(
-              tag("v", "bus=" + net_.buses[b].name + ",ph=" + kPhaseName[p], k), 0.0, vMaxPu2());
+              tag("v_scaled", "bus=" + net_.buses[b].name + ",ph=" + kPhaseName[p], k), 0.0, kV * vMaxPu2());
       }
   }
 
@@ -536,10 +539,15 @@ class Builder {
   }
 
   /// line_power_1: -M y^L_ij <= P_ij <= M y^L_ij;  line_power_2: same for Q.
-  /// M = min(line rating, total source capacity), from the data.
+  /// M = min(line rating, total source capacity), from the data. The big-M rows
+  /// are written for switch lines only: the lines inside a block form a tree
+  /// (validate() checks it) whose bus injections are all zero while the block is
+  /// dead (houses, PVs and GFMs are tied to y^BB, its switch lines carry nothing),
+  /// so its flows are zero then anyway; for them M is just the column bound.
   void linePower12() {
     for (std::size_t l = 0; l < net_.lines.size(); ++l) {
       const auto& L = net_.lines[l];
+      if (L.switch_index < 0) continue;
       const double M = lineBigM(L);
       for (int k = 0; k < n_; ++k)
         for (int p = 0; p < 3; ++p) {
@@ -609,6 +617,9 @@ class Builder {
   }
 
   /// line_voltage_3: 0.9025 y^B_j <= v_j <= 1.1025 y^B_j (per phase; v = |V|^2).
+  /// The upper side is the column bound 1.1025: a dead bus's v is then free
+  /// below it instead of zero, which no other row can observe (its switch lines
+  /// are relaxed, its flows are zero).
   void lineVoltage3() {
     for (std::size_t b = 0; b < net_.buses.size(); ++b)
       for (int p = 0; p < 3; ++p) {
@@ -616,8 +627,7 @@ class Builder {
         for (int k = 0; k < n_; ++k) {
           const std::string who = "bus=" + net_.buses[b].name + ",ph=" + kPhaseName[p];
           const int v = ix().bus_v_pu2[b][p][k];
-          rowGe(tag("line_voltage_3_lo", who, k), 0.0, Expr{}.add(v, 1.0).add(bus_on_[b][k], -0.9025));
-          rowLe(tag("line_voltage_3_up", who, k), 0.0, Expr{}.add(v, 1.0).add(bus_on_[b][k], -1.1025));
+          rowGe(tag("line_voltage_3_lo", who, k), 0.0, Expr{}.add(v, 1.0).add(bus_on_[b][k], -0.9025 * kV));
         }
       }
   }
@@ -625,6 +635,7 @@ class Builder {
   /// Power_voltage_1/2: v_j <=/>= v_i - 2 (Rbar_ij P_ij + Xbar_ij Q_ij) +/- M (1 - y^L_ij).
   /// Only switch lines need the big-M: inside a block both ends and the flows are
   /// zero when the block is dead, so the equality holds exactly either way.
+  /// Switch lines are negligible-impedance lines (the paper): no drop term.
   /// M = 1.1025 + the largest drop term the flow bounds allow.
   void powerVoltage12() {
     const double zb = zBaseOhm(), sb = sBasePhaseKva();
@@ -637,10 +648,10 @@ class Builder {
           Expr e;
           e.add(ix().bus_v_pu2[L.to][p][k], 1.0).add(ix().bus_v_pu2[L.from][p][k], -1.0);
           double drop_max = 0.0;
-          for (int q = 0; q < 3; ++q) {
+          for (int q = 0; q < 3 && L.switch_index < 0; ++q) {  // switches: negligible impedance
             if (!L.phases[q]) continue;
-            const double cr = 2.0 * (L.rbar_ohm[p][q] / zb) / sb;
-            const double cx = 2.0 * (L.xbar_ohm[p][q] / zb) / sb;
+            const double cr = kV * 2.0 * (L.rbar_ohm[p][q] / zb) / sb;
+            const double cx = kV * 2.0 * (L.xbar_ohm[p][q] / zb) / sb;
             e.add(ix().line_p_kw[l][q][k], cr).add(ix().line_q_kvar[l][q][k], cx);
             drop_max += (std::abs(cr) + std::abs(cx)) * Mf;
           }
@@ -649,7 +660,7 @@ class Builder {
             rowEq(tag("Power_voltage", who, k), 0.0, e);
             continue;
           }
-          const double M = vMaxPu2() + drop_max;
+          const double M = kV * vMaxPu2() + drop_max;
           Expr up = e, lo = e;
           up.add(line_on_[l][k], M);
           lo.add(line_on_[l][k], -M);
@@ -662,10 +673,10 @@ class Builder {
   /// Drop_voltage: v_{i,p,t+k} = (V*)^2 + dv^cc_{i,t+k} at the GFM bus, all
   /// phases, while its block is energized (big-M 2.3 pu^2 otherwise).
   void dropVoltage() {
-    const double M = 2.3;
+    const double M = 2.3 * kV;
     for (std::size_t g = 0; g < in_.gfms.size(); ++g) {
       const auto& G = in_.gfms[g];
-      const double v2 = G.v_ref_pu * G.v_ref_pu;
+      const double v2 = kV * G.v_ref_pu * G.v_ref_pu;
       for (int k = 0; k < n_; ++k)
         for (int p = 0; p < 3; ++p) {
           const int v = ix().bus_v_pu2[G.bus][p][k];
@@ -686,7 +697,7 @@ class Builder {
   /// Voltage_boundary: -0.1025 (V*)^2 <= dv <= 0.1025 (V*)^2 (bounds of dv).
   void voltageBoundary() {
     for (std::size_t g = 0; g < in_.gfms.size(); ++g) {
-      const double v2 = in_.gfms[g].v_ref_pu * in_.gfms[g].v_ref_pu;
+      const double v2 = kV * in_.gfms[g].v_ref_pu * in_.gfms[g].v_ref_pu;
       for (int k = 0; k < n_; ++k) {
         auto& c = milp().columns[ix().gfm[g].dv_pu2[k]];
         c.lb = -0.1025 * v2;
@@ -787,8 +798,10 @@ class Builder {
     const double rin = r * std::cos(std::numbers::pi / n);
     for (int m = 0; m < n; ++m) {
       const double th = 2.0 * std::numbers::pi * m / n;
+      // Snap cos/sin of multiples of pi/2 to exact 0 / +-1 (no 1e-16 coefficients).
+      auto snap = [](double v) { return std::abs(v) < 1e-12 ? 0.0 : v; };
       Expr e;
-      e.add(pc, std::cos(th)).add(qc, std::sin(th));
+      e.add(pc, snap(std::cos(th))).add(qc, snap(std::sin(th)));
       if (on >= 0) {
         e.add(on, -rin);
         rowLe(tag(fam, who + ",side=" + std::to_string(m), k), 0.0, e);
@@ -937,7 +950,7 @@ class Builder {
       for (int p = 0; p < 3; ++p) {
         const int v = ix().bus_v_pu2[in_.tg.bus][p][k];
         if (v < 0) continue;
-        milp().columns[v].lb = milp().columns[v].ub = y;
+        milp().columns[v].lb = milp().columns[v].ub = kV * y;
       }
     }
   }

@@ -29,6 +29,8 @@ struct ModelIndex {
   std::vector<std::vector<int>> house_kw, house_on, house_shed_kw;
   std::array<std::vector<int>, 3> tg_p_kw, tg_q_kvar;
   std::vector<std::array<std::vector<int>, 3>> line_p_kw, line_q_kvar;  // [line][phase][k]
+  // Voltage columns hold kVScale * v (v = |V|^2 in pu^2), also dv_pu2.
+  static constexpr double kVScale = 1e4;
   std::vector<std::array<std::vector<int>, 3>> bus_v_pu2;              // [bus][phase][k]
 };
 

@@ -1,6 +1,7 @@
 #include "utility_controller/milp/BlackStartPlanner.h"
 
 #include "utility_controller/milp/BlackStartModel.h"
+#include "utility_controller/milp/StartHeuristics.h"
 
 namespace gei::milp {
 
@@ -15,10 +16,26 @@ SolveOptions solveOptionsFrom(const Options& o) {
 StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   StepResult r;
   const BlackStartModel model = buildBlackStartModel(in);
-  std::vector<std::pair<int, double>> start;
-  if (previous != nullptr) start = shiftedStart(in, model, *previous);
+  // Candidate MIP starts, each checked by its fixed-integer LP; the best one
+  // goes to CBC, so that a time limit always leaves an incumbent.
+  std::vector<std::pair<const char*, MipStart>> candidates;
+  if (previous != nullptr) candidates.emplace_back("shifted previous plan", shiftedStart(in, model, *previous));
+  candidates.emplace_back("greedy energization", greedyStart(in, model));
+  candidates.emplace_back("hold present state", holdStart(in, model));
+  MipStart start;
+  double best = -kInf;
+  std::string chosen = "none feasible";
+  for (auto& [name, cand] : candidates) {
+    double obj = 0.0;
+    if (evaluateStart(model.milp, cand, obj) && obj > best + 1e-9) {
+      best = obj;
+      start = std::move(cand);
+      chosen = name;
+    }
+  }
+  r.log.push_back("milp start: " + chosen + (start.empty() ? "" : ", objective " + std::to_string(best)));
   r.outcome = solveWithCbc(model.milp, solveOptionsFrom(in.options), start);
-  r.log.push_back(describe(r.outcome));
+  r.log.insert(r.log.begin(), describe(r.outcome));
   if (r.outcome.hasSolution()) {
     r.plan = extractPlan(in, model, r.outcome);
   } else {

@@ -1,5 +1,6 @@
 #include "utility_controller/milp/CbcAdapter.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -72,7 +73,7 @@ std::vector<double> polish(const MilpModel& m, const std::vector<double>& x) {
   load(m, s);
   for (std::size_t j = 0; j < m.columns.size(); ++j)
     if (m.columns[j].type != ColumnType::Continuous) {
-      const double v = std::round(x[j]);
+      const double v = std::clamp(std::round(x[j]), m.columns[j].lb, m.columns[j].ub);
       s.setColBounds(static_cast<int>(j), v, v);
     }
   for (std::size_t j = 0; j < m.columns.size(); ++j) s.setContinuous(static_cast<int>(j));
@@ -118,6 +119,7 @@ RawResult runCbc(const MilpModel& m, const SolveOptions& opt, bool preprocess,
     const int threads = opt.threads > 1 ? opt.threads + (opt.deterministic ? 100 : 0) : 0;
     std::vector<std::string> args = {"gei_milp",
                                      "-log", std::to_string(opt.log_level),
+                                     "-timeMode", "elapsed",  // wall-clock limit, not CPU
                                      "-seconds", std::to_string(opt.time_limit_s),
                                      "-ratioGap", std::to_string(opt.rel_gap),
                                      "-threads", std::to_string(threads),
@@ -213,6 +215,23 @@ SolveOutcome solveWithCbc(const MilpModel& model, const SolveOptions& opt,
   }
   o.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return o;
+}
+
+bool evaluateStart(const MilpModel& model, const std::vector<std::pair<int, double>>& start,
+                   double& objective) {
+  try {
+    std::vector<double> x(model.columns.size(), 0.0);
+    for (std::size_t j = 0; j < model.columns.size(); ++j)
+      x[j] = std::clamp(0.0, model.columns[j].lb, model.columns[j].ub);
+    for (const auto& [col, v] : start)
+      if (col >= 0 && col < static_cast<int>(x.size())) x[static_cast<std::size_t>(col)] = v;
+    const std::vector<double> sol = polish(model, x);
+    if (sol.empty()) return false;
+    objective = model.objective(sol);
+    return true;
+  } catch (...) {  // CoinError and friends: the start is simply not usable
+    return false;
+  }
 }
 
 std::string describe(const SolveOutcome& o) {

@@ -54,6 +54,11 @@ struct SolveOutcome {
 SolveOutcome solveWithCbc(const MilpModel& model, const SolveOptions& opt,
                           const std::vector<std::pair<int, double>>& start = {});
 
+// The objective of a MIP start: its integers fixed, the LP solved with Clp.
+// Returns false when that LP is infeasible.
+bool evaluateStart(const MilpModel& model, const std::vector<std::pair<int, double>>& start,
+                   double& objective);
+
 // One line for the log: status, size, time, gap, nodes, objective.
 std::string describe(const SolveOutcome& o);
 

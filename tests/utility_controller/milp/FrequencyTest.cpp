@@ -132,8 +132,9 @@ TEST(milp_lindist, GfmVoltageAndLineDrop) {
   const auto& ix = model.index;
   const double zb = 4.16 * 4.16 * 1000.0 / 1000.0, sb = 1000.0 / 3.0;
   for (int p = 0; p < 3; ++p) {
-    const double vg = o.x[ix.bus_v_pu2[ng][p][0]], v1 = o.x[ix.bus_v_pu2[n1][p][0]];
-    EXPECT_NEAR(vg, 1.0 + o.x[ix.gfm[0].dv_pu2[0]], 1e-7);
+    const double s = ModelIndex::kVScale;
+    const double vg = o.x[ix.bus_v_pu2[ng][p][0]] / s, v1 = o.x[ix.bus_v_pu2[n1][p][0]] / s;
+    EXPECT_NEAR(vg, 1.0 + o.x[ix.gfm[0].dv_pu2[0]] / s, 1e-7);
     EXPECT_LE(std::abs(vg - 1.0), 0.1025 + 1e-9);
     // 3 kW + 1.5 kvar per phase flow through both lines (lossless).
     EXPECT_NEAR(o.x[ix.line_p_kw[l1][p][0]], 3.0, 1e-6);

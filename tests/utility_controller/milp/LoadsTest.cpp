@@ -64,8 +64,12 @@ TEST(milp_pickup, PassiveHousesOnlyInEnergizedBlocksAndStayUp) {
     const int blk = f.in.network.buses[f.in.houses[h].bus].block;
     for (int k = 0; k < 6; ++k) {
       const bool up = r.plan.houses[h].picked_up[k];
-      if (up) EXPECT_TRUE(r.plan.block_energized[blk][k]);
-      if (k > 0 && r.plan.houses[h].picked_up[k - 1]) EXPECT_TRUE(up);
+      if (up) {
+        EXPECT_TRUE(r.plan.block_energized[blk][k]);
+      }
+      if (k > 0 && r.plan.houses[h].picked_up[k - 1]) {
+        EXPECT_TRUE(up);
+      }
       EXPECT_NEAR(r.plan.houses[h].dispatch_kw[k], up ? 4.0 : 0.0, 1e-6);
     }
     total += r.plan.houses[h].picked_up[5] ? 1 : 0;
@@ -90,7 +94,9 @@ TEST(milp_pv, InjectsOnlyWhenEnergizedUpToForecast) {
     const double p = r.plan.pv_kw[0][k];
     EXPECT_LE(p, f.in.pvs[0].forecast_kw[k] + 1e-7);
     EXPECT_GE(p, -1e-9);
-    if (!r.plan.block_energized[2][k]) EXPECT_NEAR(p, 0.0, 1e-9) << "k " << k + 1;
+    if (!r.plan.block_energized[2][k]) {
+      EXPECT_NEAR(p, 0.0, 1e-9) << "k " << k + 1;
+    }
     used = used || p > 1.0;
   }
   EXPECT_TRUE(used);
