@@ -159,6 +159,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   log_->info("all participants ready after {:.2f} s ({} absent)", startup_s, absent.size());
 
   std::vector<double> f_shift(s.gfms.size(), 0.0);
+  double net_served_kwh = 0;
   double phase_s[5] = {0, 0, 0, 0, 0};
   std::string policy;
   for (int k = 0; k < s.steps() && !stop.load(); ++k) {
@@ -262,10 +263,16 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     std::vector<double> pv_kw;
     for (const auto& pv : s.pvs) pv_kw.push_back(pvAvailableKw(pv, profiles.ghiWm2(t_k)));
     balance.advance(topology, meter, pv_kw, f_shift, s.dt_s);
-    double served_kwh = 0;
+    // Restored load: energy the grid delivered to served houses (a house exporting
+    // receives none); the signed net energy is kept beside it.
+    double served_kwh = 0, net_kwh = 0;
     const auto served = topology.servedHouses();
     for (int id : served)
-      if (meter.count(id)) served_kwh += meter[id].first * s.dt_s / 3600.0;
+      if (meter.count(id)) {
+        served_kwh += std::max(0.0, meter[id].first) * s.dt_s / 3600.0;
+        net_kwh += meter[id].first * s.dt_s / 3600.0;
+      }
+    net_served_kwh += net_kwh;
     std::vector<bool> blocks(s.blocks.size()), switches(s.switches.size());
     for (size_t b = 0; b < blocks.size(); ++b) blocks[b] = topology.blockEnergized(static_cast<int>(b));
     for (size_t i = 0; i < switches.size(); ++i) switches[i] = topology.switchClosed(static_cast<int>(i));
@@ -297,6 +304,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   }
   publishClock(s.steps(), 0);
   summary.extra()["controller"] = policy;
+  summary.extra()["net_served_energy_kwh"] = std::round(net_served_kwh * 1000.0) / 1000.0;
   // Wall-clock figures (not reproducible run to run) are kept together under "timing".
   summary.extra()["timing"] = {{"startup_s", startup_s},
                                {"phase_wall_s", {{"ranges", phase_s[2]}, {"plan", phase_s[3]}, {"operation", phase_s[4]}}}};

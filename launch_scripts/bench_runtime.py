@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""Runtime benchmark: coordination overhead, start-up, wall time, memory and idle CPU of
+the whole co-simulation with all ~85 house processes. Prints its figures; asserts nothing.
+
+Coordination overhead is measured with passive houses and the greedy baseline (no model
+compute), so each phase's wall time is the protocol's own cost.
+"""
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+DEFAULT = ROOT / "data/scenarios/ieee123_blackstart.yaml"
+CLK = os.sysconf("SC_CLK_TCK")
+
+
+def variant(changes):
+    text = DEFAULT.read_text().replace("../ieee123/", str(ROOT / "data/ieee123") + "/")
+    text = text.replace("profiles_dir: ..", f"profiles_dir: {ROOT / 'data'}")
+    for old, new in changes:
+        assert old in text, old
+        text = text.replace(old, new)
+    path = pathlib.Path(tempfile.mkdtemp(prefix="gei_bench_")) / "scenario.yaml"
+    path.write_text(text)
+    return path
+
+
+def procs_of(out_dir):
+    """PIDs of the processes of one run (their command line names its folder)."""
+    pids = []
+    for p in pathlib.Path("/proc").iterdir():
+        if not p.name.isdigit():
+            continue
+        try:
+            cmd = (p / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            continue
+        if str(out_dir) in cmd and ("grid_sim" in cmd or "gei_agent" in cmd or "utility_controller" in cmd) \
+                and "run_scenario" not in cmd:
+            pids.append(int(p.name))
+    return pids
+
+
+def status_kb(pid, field):
+    try:
+        for line in open(f"/proc/{pid}/status"):
+            if line.startswith(field + ":"):
+                return int(line.split()[1])
+    except OSError:
+        pass
+    return 0
+
+
+def cpu_s(pid):
+    try:
+        f = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+        return (int(f[11]) + int(f[12])) / CLK
+    except OSError:
+        return None
+
+
+def run(scenario, domain, watch_idle=False):
+    out = pathlib.Path(tempfile.mkdtemp(prefix="gei_bench_run_"))
+    cmd = [str(ROOT / "launch_scripts/run_scenario.sh"), str(scenario), "--out", str(out), "--domain", str(domain)]
+    t0 = time.time()
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    peak = {}
+    idle = None
+    while p.poll() is None:
+        pids = procs_of(out)
+        for pid in pids:
+            peak[pid] = max(peak.get(pid, 0), status_kb(pid, "VmHWM"))
+        log = out / "logs/grid_sim.log"
+        if watch_idle and idle is None and log.exists() and "step 2/" in log.read_text():
+            # Between steps (pacing): total CPU of every process over 3 s.
+            a = {pid: cpu_s(pid) for pid in pids}
+            time.sleep(3.0)
+            b = {pid: cpu_s(pid) for pid in pids}
+            idle = sum(b[x] - a[x] for x in pids if a[x] is not None and b[x] is not None) / 3.0
+        time.sleep(0.2)
+    wall = time.time() - t0
+    summary = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else None
+    return p.returncode, wall, summary, sum(peak.values()), len(peak), idle, out
+
+
+def main():
+    print("bench_runtime: default scenario, 85 passive houses, greedy baseline (coordination only)")
+    sc = variant([("gei_penetration_pct: 100", "gei_penetration_pct: 0")])
+    rc, wall, s, rss_kb, n, _, out = run(sc, 150)
+    if rc != 0 or s is None:
+        print(f"run failed (exit code {rc}); logs in {out}/logs")
+        return 1
+    steps = s["steps"]
+    ph = s["timing"]["phase_wall_s"]
+    print(f"  processes: {n} (grid_sim, utility, {s['houses']} houses) + discovery server")
+    print(f"  all participants matched and ready: {s['timing']['startup_s']:.2f} s")
+    for name in ("ranges", "plan", "operation"):
+        print(f"  phase '{name}': {1000 * ph[name] / steps:.1f} ms per step (barrier round trip)")
+    print(f"  whole run: {wall:.1f} s wall ({steps} steps; grid_sim says {s['wall_s']:.1f} s)")
+    print(f"  summed peak RSS of all processes: {rss_kb / 1024 / 1024:.2f} GiB")
+    print("bench_runtime: idle CPU between steps (pacing 6 s per step, 4 steps)")
+    sc = variant([("gei_penetration_pct: 100", "gei_penetration_pct: 0"), ('end: "13:00"', 'end: "10:00"'),
+                  ("pacing_s: 0 ", "pacing_s: 6 ")])
+    rc, wall, s, _, n, idle, out = run(sc, 151, watch_idle=True)
+    if idle is not None:
+        print(f"  summed CPU of {n} processes while idle: {100 * idle:.0f} % of one core")
+    else:
+        print(f"  idle CPU not measured (exit code {rc}); logs in {out}/logs")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
