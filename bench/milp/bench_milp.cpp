@@ -39,6 +39,7 @@ void run(double gei, int steps, double time_limit_s, bool warm, unsigned seed) {
   bool have_previous = false;
   for (int step = 0; step < steps; ++step) {
     const StepResult r = planStep(in, warm && have_previous ? &previous : nullptr);
+    if (r.log.size() > 1) std::printf("        %s\n", r.log[1].c_str());
     times.push_back(r.outcome.time_s);
     gaps.push_back(r.outcome.gap);
     std::printf("step %2d %s  %-11s %6.2f s  gap %6.3f %%  nodes %6ld  obj %9.2f%s%s\n", step,

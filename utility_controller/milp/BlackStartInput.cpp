@@ -61,6 +61,9 @@ std::vector<std::string> validate(const BlackStartInput& in) {
         !subset(l.phases, net.buses[l.to].phases))
       e.push_back(where("lines", i, "phases") + ": expected a non-empty subset of both buses' phases");
     if (!(l.rating_kva > 0)) e.push_back(where("lines", i, "rating_kva") + ": expected > 0");
+    for (double r : l.v_ratio)
+      if (!(r > 0) || !std::isfinite(r)) e.push_back(where("lines", i, "v_ratio") + ": expected > 0");
+    if (!(l.z_base_ohm >= 0)) e.push_back(where("lines", i, "z_base_ohm") + ": expected >= 0");
     for (const auto& row : l.rbar_ohm)
       for (double v : row)
         if (!std::isfinite(v)) e.push_back(where("lines", i, "rbar_ohm") + ": not finite");

@@ -54,6 +54,10 @@ struct Line {
   Matrix3 xbar_ohm{};
   double rating_kva = 0.0;  // per-phase thermal rating; also the flow big-M
   int switch_index = -1;    // the switch this line models, or -1
+  // Regulators / transformers: v_to = ratio^2 v_from - 2 (Rbar P + Xbar Q), per phase.
+  std::array<double, 3> v_ratio{1.0, 1.0, 1.0};
+  // Impedance base of this line (ohm); 0 = the network's (base_kv_ll, base_kva).
+  double z_base_ohm = 0.0;
 };
 
 struct Switch {

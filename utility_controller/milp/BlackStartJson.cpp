@@ -178,6 +178,8 @@ json snapshotToJson(const BlackStartInput& in) {
               {"phases", phasesToString(l.phases)}, {"rbar_ohm", matrixJson(l.rbar_ohm)},
               {"xbar_ohm", matrixJson(l.xbar_ohm)}, {"rating_kva", l.rating_kva}};
     if (l.switch_index >= 0) o["switch"] = net.switches[l.switch_index].name;
+    if (l.v_ratio != std::array<double, 3>{1.0, 1.0, 1.0}) o["v_ratio"] = l.v_ratio;
+    if (l.z_base_ohm > 0) o["z_base_ohm"] = l.z_base_ohm;
     lines.push_back(o);
   }
   j["network"] = {{"base_kv_ll", net.base_kv_ll}, {"base_kva", net.base_kva}, {"blocks", blocks},
@@ -270,7 +272,8 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
   const auto& li = r.array(nj, "lines", "network");
   for (std::size_t i = 0; i < li.size(); ++i) {
     const std::string p = "network.lines[" + std::to_string(i) + "]";
-    r.object(li[i], p, {"name", "from", "to", "phases", "rbar_ohm", "xbar_ohm", "rating_kva", "switch"});
+    r.object(li[i], p, {"name", "from", "to", "phases", "rbar_ohm", "xbar_ohm", "rating_kva", "switch", "v_ratio",
+                        "z_base_ohm"});
     Line l;
     l.name = r.string(li[i], "name", p);
     l.from = r.index(bus_names, li[i], "from", p, "bus");
@@ -280,6 +283,12 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
     l.xbar_ohm = r.matrix(li[i], "xbar_ohm", p);
     l.rating_kva = r.number(li[i], "rating_kva", p);
     l.switch_index = r.has(li[i], "switch") ? r.index(switch_names, li[i], "switch", p, "switch") : -1;
+    if (r.has(li[i], "v_ratio")) {
+      const auto v = r.numbers(li[i], "v_ratio", p);
+      if (v.size() != 3) r.fail(p + ".v_ratio", "expected 3 numbers");
+      l.v_ratio = {v[0], v[1], v[2]};
+    }
+    l.z_base_ohm = r.number(li[i], "z_base_ohm", p, 0.0);
     net.lines.push_back(l);
   }
   const auto& gj = r.array(j, "gfms", "snapshot");

@@ -632,21 +632,24 @@ class Builder {
       }
   }
 
-  /// Power_voltage_1/2: v_j <=/>= v_i - 2 (Rbar_ij P_ij + Xbar_ij Q_ij) +/- M (1 - y^L_ij).
+  /// Power_voltage_1/2: v_j <=/>= v_i - 2 (Rbar_ij P_ij + Xbar_ij Q_ij) +/- M (1 - y^L_ij)
+  /// (v_i times ratio^2 for regulators and transformers).
   /// Only switch lines need the big-M: inside a block both ends and the flows are
   /// zero when the block is dead, so the equality holds exactly either way.
   /// Switch lines are negligible-impedance lines (the paper): no drop term.
   /// M = 1.1025 + the largest drop term the flow bounds allow.
   void powerVoltage12() {
-    const double zb = zBaseOhm(), sb = sBasePhaseKva();
+    const double sb = sBasePhaseKva();
     for (std::size_t l = 0; l < net_.lines.size(); ++l) {
       const auto& L = net_.lines[l];
+      const double zb = L.z_base_ohm > 0 ? L.z_base_ohm : zBaseOhm();
       const double Mf = lineBigM(L);
       for (int k = 0; k < n_; ++k)
         for (int p = 0; p < 3; ++p) {
           if (!L.phases[p]) continue;
           Expr e;
-          e.add(ix().bus_v_pu2[L.to][p][k], 1.0).add(ix().bus_v_pu2[L.from][p][k], -1.0);
+          e.add(ix().bus_v_pu2[L.to][p][k], 1.0)
+              .add(ix().bus_v_pu2[L.from][p][k], -L.v_ratio[p] * L.v_ratio[p]);
           double drop_max = 0.0;
           for (int q = 0; q < 3 && L.switch_index < 0; ++q) {  // switches: negligible impedance
             if (!L.phases[q]) continue;

@@ -145,5 +145,24 @@ TEST(milp_lindist, GfmVoltageAndLineDrop) {
   }
 }
 
+// A regulator: v_to = ratio^2 v_from - drop.
+TEST(milp_lindist, RegulatorRatio) {
+  SmallFeeder f(1);
+  const int g = f.block("G", true, 0);
+  const int ng = f.bus("g", g, true), n1 = f.bus("1", g);
+  const int l = f.line(ng, n1, 0.0, 0.0);
+  f.in.network.lines[l].v_ratio = {1.025, 1.0, 0.975};
+  f.gfm("BESS1", ng, 30.0);
+  f.geiHouse("h1", n1, 3.0, 3.0);
+  const auto model = buildBlackStartModel(f.in);
+  const auto o = solveWithCbc(model.milp, solveOptionsFrom(f.in.options));
+  ASSERT_EQ(o.status, SolveStatus::Optimal);
+  const double s = ModelIndex::kVScale;
+  for (int p = 0; p < 3; ++p) {
+    const double r = f.in.network.lines[l].v_ratio[p];
+    EXPECT_NEAR(o.x[model.index.bus_v_pu2[n1][p][0]] / s, r * r * o.x[model.index.bus_v_pu2[ng][p][0]] / s, 1e-8);
+  }
+}
+
 }  // namespace
 }  // namespace gei::milp
