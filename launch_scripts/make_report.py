@@ -100,7 +100,7 @@ def paper_table(run, sweep_rows):
     all_at = None
     if feeder_blocks and all(be[b] for b in feeder_blocks):
         all_at = max(be[b] for b in feeder_blocks)
-    total, before = restored_energy(run)
+    e = restored_energy(run) or {}
     pen = s.get("penetration", (run.scenario or {}).get("gei_penetration_pct"))
     tg = run.tg_return_h()
 
@@ -123,8 +123,9 @@ def paper_table(run, sweep_rows):
         ("GEI 59 connected", "09:45", house(59)),
         ("GEI 38 connected", "10:00", house(38)),
         ("restored load-hours", "5.36 MWh at 15 % GEI, 6.44 MWh at 100 % GEI",
-         f"{fmt(s.get('restored_load_kwh', total))} kWh at {fmt(pen)} % GEI "
-         f"({fmt(before)} kWh before the TG returns)"),
+         f"{fmt(s.get('restored_load_kwh', e.get('total')))} kWh at {fmt(pen)} % GEI "
+         f"({fmt(e.get('before_tg'))} kWh before the TG returns; signed net meter energy "
+         f"{fmt(e.get('net_total'))} kWh)"),
         ("houses restored per step", "more with 100 % GEI at every step before 12:00; at lower penetrations "
                                      "most houses come back after the TG", " ".join(map(str, houses_restored_per_step(run)))),
         ("frequency, RoCoF, nadir and voltages within limits", "yes (0.95–1.05 pu)",
@@ -155,9 +156,11 @@ the houses peak at 10–15 kW each (85 houses, about 1 MW of peak demand). Befor
 the feeder's sources cannot carry more than a few tens of kW of net demand, so the restored energy
 is far below the paper's 5.36–6.44 MWh, which the paper's 24.5 kW sources could not have served
 either; compare the trend across penetrations, not the magnitude.</li>
-<li><b>Restored load</b> here is the served houses' metered net energy (<code>meter_kw × dt</code>,
-<code>houses.csv</code>): houses with GEI and rooftop PV and batteries may export, so it can be
-negative. The paper counts the restored demand P<sup>D</sup>.</li>
+<li><b>Restored load</b> here is the energy the grid delivered to served houses
+(<code>max(0, meter_kw) × dt</code> from <code>houses.csv</code>, as grid_sim's summary counts it):
+houses with GEI, rooftop PV and batteries often export, receive nothing then, and help the GFMs
+instead; the signed net meter energy is shown beside it. The paper counts the restored demand
+P<sup>D</sup> of the houses.</li>
 <li><b>Controller</b>: the summary's <code>controller</code> says whether this run used the paper's MPC
 or the greedy baseline; the greedy baseline closes switches as soon as the interlocks allow, so
 its switching times need not follow the paper's sequence.</li>

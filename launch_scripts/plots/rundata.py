@@ -238,21 +238,26 @@ class Run:
 
 
 def restored_energy(run):
-    """(all steps, steps before the TG return) energy of served houses' meter readings, kWh:
-    sum of meter_kw * dt over served houses (houses.csv)."""
+    """Energy delivered to served houses (houses.csv), kWh, as grid_sim's summary counts it:
+    {"total", "before_tg"}: sum of max(0, meter_kw) * dt (an exporting house receives none),
+    {"net_total", "net_before_tg"}: the signed sum of meter_kw * dt. "before_tg": the steps
+    that start before the TG returns. None when houses.csv is missing."""
     rows = run.table("houses.csv")
     if rows is None:
-        return None, None
+        return None
     tg = run.tg_return_h()
-    total = before = 0.0
+    out = {"total": 0.0, "before_tg": 0.0, "net_total": 0.0, "net_before_tg": 0.0}
     for r in rows:
         if r["served"] != "1":
             continue
-        e = fnum(r["meter_kw"], 0.0) * run.dt_h
-        total += e
-        if tg is None or clock_to_h(r["time"]) < tg - 1e-9:
-            before += e
-    return total, before
+        p = fnum(r["meter_kw"], 0.0)
+        before = tg is None or clock_to_h(r["time"]) < tg - 1e-9
+        out["total"] += max(0.0, p) * run.dt_h
+        out["net_total"] += p * run.dt_h
+        if before:
+            out["before_tg"] += max(0.0, p) * run.dt_h
+            out["net_before_tg"] += p * run.dt_h
+    return out
 
 
 def houses_restored_per_step(run):

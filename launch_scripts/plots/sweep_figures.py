@@ -13,7 +13,7 @@ from .rundata import clock_to_h, fnum  # noqa: E402
 
 # sweep.csv columns, in order (sweep.sh writes them through sweep_collect.py)
 COLUMNS = ["penetration", "controller", "seed", "status", "run_dir", "restored_load_kwh",
-           "restored_load_kwh_before_tg", "houses_restored", "start", "dt_s", "tg_returns_at",
+           "restored_load_kwh_before_tg", "net_served_kwh_before_tg", "houses_restored", "start", "dt_s", "tg_returns_at",
            "all_blocks_energized_at", "limit_violations", "refused_commands", "mpc_time_s", "wall_s"]
 
 
@@ -82,8 +82,12 @@ def fig_sweep_restored(rows, out_dir):
         a2.step(t, mean, where="post", color=cmap(j), marker="o", label=f"{p:g} % GEI")
         data.setdefault("houses_restored", {})[p] = mean.tolist()
     tg = clock_to_h(good[0].get("tg_returns_at"))
-    if tg is not None:
+    t_end = max((clock_to_h(r["start"]) + len(r["houses_restored"].split()) * fnum(r["dt_s"], 900.0) / 3600.0
+                 for r in good), default=None)
+    if tg is not None and t_end is not None and tg <= t_end:
         a2.axvline(tg, color="red", ls="--", label="TG returns")
+    from matplotlib.ticker import MaxNLocator
+    a2.yaxis.set_major_locator(MaxNLocator(integer=True))
     a2.set_ylabel("houses restored")
     a2.set_title(f"Houses restored per step ({c0})")
     a2.legend(fontsize=8)

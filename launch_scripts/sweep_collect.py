@@ -1,0 +1,114 @@
+#!/usr/bin/env python3
+"""Helpers of launch_scripts/sweep.sh.
+
+    sweep_collect.py variant BASE.yaml OUT.yaml PENETRATION CONTROLLER SEED
+        a copy of the scenario with gei_penetration_pct, controller and seed set, and its
+        relative feeder/profiles_dir paths made absolute (they are relative to the file)
+    sweep_collect.py row SWEEP.csv RUN_DIR PENETRATION CONTROLLER SEED RC
+        appends the run's line to SWEEP.csv (header first when new); RC is run_scenario's code
+    sweep_collect.py figures SWEEP_DIR
+        renders the sweep figures into SWEEP_DIR/figures
+"""
+import csv
+import json
+import pathlib
+import re
+import sys
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from plots.rundata import Run, restored_energy, houses_restored_per_step, h_to_clock  # noqa: E402
+from plots.sweep_figures import COLUMNS, render_sweep  # noqa: E402
+
+
+def variant(base, out, pen, controller, seed):
+    base = pathlib.Path(base).resolve()
+    text = base.read_text()
+
+    def setkey(key, value, text):
+        pat = re.compile(rf"^{key}:[^\n#]*", re.M)
+        if not pat.search(text):
+            raise SystemExit(f"sweep_collect.py: {base}: top-level '{key}:' not found")
+        return pat.sub(f"{key}: {value}   ", text, count=1)
+
+    def abspath(key, text):
+        m = re.search(rf"^{key}:\s*([^\s#]+)", text, re.M)
+        if not m:
+            return text
+        p = pathlib.Path(m.group(1).strip("\"'"))
+        if not p.is_absolute():
+            p = (base.parent / p).resolve()
+        return setkey(key, f'"{p}"', text)
+
+    text = setkey("gei_penetration_pct", pen, text)
+    text = setkey("controller", controller, text)
+    text = setkey("seed", seed, text)
+    text = abspath("feeder", text)
+    text = abspath("profiles_dir", text)
+    out = pathlib.Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(f"# sweep variant of {base}: penetration {pen} %, controller {controller}, seed {seed}\n" + text)
+
+
+def first_line(path):
+    try:
+        for line in pathlib.Path(path).read_text().splitlines():
+            if "error" in line.lower():
+                return line.strip()[:200]
+    except OSError:
+        pass
+    return ""
+
+
+def row(sweep_csv, run_dir, pen, controller, seed, rc):
+    run_dir = pathlib.Path(run_dir)
+    r = {c: "" for c in COLUMNS}
+    r.update(penetration=pen, controller=controller, seed=seed, run_dir=str(run_dir))
+    run = Run(run_dir)
+    s = run.summary
+    if int(rc) != 0 or s is None:
+        why = first_line(run_dir / "logs" / "utility.out") or first_line(run_dir / "logs" / "grid_sim.out")
+        r["status"] = f"failed rc={rc}" + (f": {why}" if why else "")
+    else:
+        r["status"] = "ok"
+        e = restored_energy(run) or {}
+        r["restored_load_kwh"] = s.get("restored_load_kwh", round(e.get("total", float("nan")), 4))
+        r["restored_load_kwh_before_tg"] = round(e["before_tg"], 4) if e else ""
+        r["net_served_kwh_before_tg"] = round(e["net_before_tg"], 4) if e else ""
+        r["houses_restored"] = " ".join(map(str, houses_restored_per_step(run)))
+        r["start"] = (run.scenario or {}).get("start", "")
+        r["dt_s"] = run.dt_s
+        r["tg_returns_at"] = h_to_clock(run.tg_return_h()) or ""
+        be = s.get("block_energized_at") or {}
+        feeder = [b for b in be if b.startswith("B")]
+        r["all_blocks_energized_at"] = max(be[b] for b in feeder) if feeder and all(be[b] for b in feeder) else ""
+        r["limit_violations"] = s.get("limit_violations", "")
+        r["refused_commands"] = s.get("refused_commands", "")
+        r["mpc_time_s"] = (s.get("mpc") or {}).get("median_s", "")
+        r["wall_s"] = s.get("wall_s", "")
+    path = pathlib.Path(sweep_csv)
+    new = not path.exists()
+    with open(path, "a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=COLUMNS)
+        if new:
+            w.writeheader()
+        w.writerow(r)
+    print(json.dumps({k: r[k] for k in ("penetration", "controller", "seed", "status", "restored_load_kwh",
+                                        "restored_load_kwh_before_tg", "all_blocks_energized_at")}))
+
+
+def main(argv):
+    if len(argv) >= 2 and argv[1] == "variant" and len(argv) == 7:
+        variant(*argv[2:])
+    elif len(argv) >= 2 and argv[1] == "row" and len(argv) == 8:
+        row(*argv[2:])
+    elif len(argv) == 3 and argv[1] == "figures":
+        for f in render_sweep(argv[2]):
+            print(f"  {f.name}: {f.path if f.path else 'skipped'}{' (' + f.note + ')' if f.note else ''}")
+    else:
+        print(__doc__, file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
