@@ -1,0 +1,2 @@
+gei_library(gei_physics SOURCES FeederPhysics.cpp
+            DEPS gei_gridcore gei_feeder gei_powerflow gei_dynamics gei_interlocks gei_scenario)
