@@ -334,12 +334,14 @@ def fig_dispatch(run, out_dir, houses=FLEX_HOUSES, at=FLEX_AT):
         t = [at_h + (int(r["interval"]) - 1) * run.dt_h for r in rs]
         p = [fnum(r["p_ref_kw"]) for r in rs]
         served = rs[0]["served"] == "1" if rs else False
+        rng = None
         if ranges:
             rr = sorted((r for r in ranges if int(r["house_id"]) == h), key=lambda r: int(r["interval"]))
             if rr:
                 tr = [at_h + (int(r["interval"]) - 1) * run.dt_h for r in rr]
                 te, lo = extend(tr, [fnum(r["lower_kw"]) for r in rr], run.dt_h)
                 _, hi = extend(tr, [fnum(r["upper_kw"]) for r in rr], run.dt_h)
+                rng = (lo[:-1], hi[:-1])
                 ax.fill_between(te, lo, hi, step="post", color="tab:blue", alpha=0.2, label="flexibility range")
         te, pe = extend(t, p, run.dt_h)
         step_plot(ax, te, pe, color="red", lw=2, label="dispatch signal p_ref")
@@ -349,7 +351,7 @@ def fig_dispatch(run, out_dir, houses=FLEX_HOUSES, at=FLEX_AT):
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
         clock_axis(ax, te[-1] - te[0])
-        data[h] = {"p_ref_kw": p, "served": served}
+        data[h] = {"p_ref_kw": p, "served": served, "at": h_to_clock(at_h), "range_kw": rng}
     f.data = data
     if h_to_clock(at_h) != at:
         f.note = f"no step at {at} in this run; shown at {h_to_clock(at_h)}"
