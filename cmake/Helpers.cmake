@@ -3,7 +3,9 @@
 # Warnings for the project's own code.
 add_library(gei_warnings INTERFACE)
 target_compile_options(gei_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
-                       -Wnon-virtual-dtor -Wconversion-null)
+                       -Wnon-virtual-dtor -Wconversion-null
+                       # GCC 12 false positive inside std::string copies (GCC PR 105329).
+                       -Wno-restrict)
 
 # gei_library(NAME SOURCES a.cpp b.cpp DEPS lib1 lib2)
 # A static library whose headers are included as "<dir>/<Header>.h" from the

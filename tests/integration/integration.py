@@ -90,10 +90,14 @@ def test_lockstep_sequence():
         mk = {int(x["house_id"]): float(x["p_kw"]) for x in meter if x["step"] == ks}
         check(sorted(mk) == HOUSES, f"step {k}: meter readings from {sorted(mk)}")
         served = {int(x["house_id"]) for x in status if x["step"] == ks and x["energized"] == "1"}
+        first = {int(x["house_id"]): (float(x["lower_kw"]), float(x["upper_kw"])) for x in rk if x["interval"] == "1"}
         for h in HOUSES:
-            # An unserved house draws nothing from the grid; a served one its load.
+            # An unserved house draws nothing from the grid; a served one draws (or, with
+            # GEI, may export) about what its range allowed, give or take forecast error.
             if h in served:
-                check(mk[h] > 0, f"step {k}: served house {h} draws {mk[h]} kW")
+                lo, up = first[h]
+                check(mk[h] != 0 and lo - 2.0 <= mk[h] <= up + 2.0,
+                      f"step {k}: served house {h} draws {mk[h]} kW, range [{lo}, {up}]")
             else:
                 check(mk[h] == 0, f"step {k}: unserved house {h} draws {mk[h]} kW")
         # Dispatch is all zero for unserved houses.

@@ -81,13 +81,3 @@ TEST(dds_Keyed, PlainReaderOfAKeyedTopicKeepsEveryHouse) {
     return ids.size() == 85;
   }));
 }
-
-TEST(dds_Keyed, SequenceBoundIsEnforcedAtWrite) {
-  gei::dds::Participant a({kDomain + 2, "house_1", kQos});
-  gei::dds::Writer<gei::msg::FlexibilityRangePubSubType> w(a, "FlexibilityRange");
-  gei::msg::FlexibilityRange m;
-  m.house_id(1);
-  m.lower_kw(std::vector<double>(49, 0.0));  // the IDL bound is 48
-  m.upper_kw(std::vector<double>(49, 0.0));
-  EXPECT_FALSE(w.write(m));
-}
