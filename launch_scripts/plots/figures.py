@@ -32,14 +32,11 @@ class Figure:
 
 
 def clock_axis(ax, span_h=None):
+    """HH:MM ticks: every 15 min up to 2 h, every 30 min up to 5 h, hourly beyond."""
     ax.xaxis.set_major_formatter(FuncFormatter(lambda h, _: h_to_clock(h)))
-    if span_h is not None and span_h > 3:
-        ax.xaxis.set_major_locator(MultipleLocator(0.5))
-    else:
-        ax.xaxis.set_major_locator(MultipleLocator(0.25))
+    step = 0.25 if span_h is None or span_h <= 2 else 0.5 if span_h <= 5 else 1.0
+    ax.xaxis.set_major_locator(MultipleLocator(step))
     ax.set_xlabel("time of day")
-    for lab in ax.get_xticklabels():
-        lab.set_rotation(0)
 
 
 def save(fig, out_dir, f):
@@ -113,6 +110,11 @@ def fig_cranking_path(run, out_dir):
             continue
         cx, cy = np.mean([p[0] for p in pts]), np.mean([p[1] for p in pts])
         t = energized.get(name)
+        if len(pts) == 1:  # a source's own bus (GFM, TG): a small label beside it
+            ax.annotate(f"{name} {h_to_clock(t) if t is not None else 'never'}", (cx, cy), xytext=(-10, -16),
+                        textcoords="offset points", fontsize=7, color="dimgray", zorder=5)
+            ax.scatter([cx], [cy], marker="*", s=160, color=bus_color(buses[0].lower()), edgecolor="black", zorder=6)
+            continue
         ax.annotate(f"{name}\n{h_to_clock(t) if t is not None else 'never'}", (cx, cy), fontsize=8,
                     ha="center", va="center", weight="bold",
                     bbox=dict(boxstyle="round,pad=0.2", fc="white", ec=bus_color(buses[0].lower()), alpha=0.85),
@@ -133,6 +135,7 @@ def fig_cranking_path(run, out_dir):
     handles.append(plt.Line2D([], [], color=(0.75, 0.75, 0.75), lw=4, label="never energized"))
     handles.append(plt.Line2D([], [], marker="s", ls="", mfc="black", mec="black", label="ESW (filled: closed)"))
     handles.append(plt.Line2D([], [], marker="D", ls="", mfc="black", mec="red", label="SSW (filled: closed)"))
+    handles.append(plt.Line2D([], [], marker="*", ls="", mfc="white", mec="black", ms=12, label="source (GFM, TG)"))
     ax.legend(handles=handles, loc="upper left", fontsize=8)
     ax.set_xlabel("x (feeder coordinates, ft)")
     ax.set_ylabel("y (feeder coordinates, ft)")
