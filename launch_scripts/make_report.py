@@ -18,7 +18,7 @@ import pathlib
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from plots.rundata import Run, clock_to_h, h_to_clock, restored_energy, houses_restored_per_step  # noqa: E402
+from plots.rundata import Run, clock_to_h, h_to_clock, restored_energy, served_demand, houses_restored_per_step  # noqa: E402
 from plots.figures import render_run  # noqa: E402
 from plots.sweep_figures import render_sweep, read_sweep, ok_rows  # noqa: E402
 
@@ -101,6 +101,9 @@ def paper_table(run, sweep_rows):
     if feeder_blocks and all(be[b] for b in feeder_blocks):
         all_at = max(be[b] for b in feeder_blocks)
     e = restored_energy(run) or {}
+    dem = served_demand(run)
+    dem_text = (f"; demand (load + HVAC) of served houses from their logs {dem['total']:.1f} kWh, "
+                f"{dem['before_tg']:.1f} kWh before the TG returns") if dem else ""
     pen = s.get("penetration", (run.scenario or {}).get("gei_penetration_pct"))
     tg = run.tg_return_h()
 
@@ -123,9 +126,10 @@ def paper_table(run, sweep_rows):
         ("GEI 59 connected", "09:45", house(59)),
         ("GEI 38 connected", "10:00", house(38)),
         ("restored load-hours", "5.36 MWh at 15 % GEI, 6.44 MWh at 100 % GEI",
-         f"{fmt(s.get('restored_load_kwh', e.get('total')))} kWh at {fmt(pen)} % GEI "
-         f"({fmt(e.get('before_tg'))} kWh before the TG returns; signed net meter energy "
-         f"{fmt(e.get('net_total'))} kWh)"),
+         f"at {fmt(pen)} % GEI: summary restored_load_kwh {fmt(s.get('restored_load_kwh'))} kWh; "
+         f"delivered to served houses (max(0, meter) × dt, houses.csv) {fmt(e.get('total'))} kWh, "
+         f"{fmt(e.get('before_tg'))} kWh of it before the TG returns; signed net meter energy "
+         f"{fmt(e.get('net_total'))} kWh{dem_text}"),
         ("houses restored per step", "more with 100 % GEI at every step before 12:00; at lower penetrations "
                                      "most houses come back after the TG", " ".join(map(str, houses_restored_per_step(run)))),
         ("frequency, RoCoF, nadir and voltages within limits", "yes (0.95–1.05 pu)",

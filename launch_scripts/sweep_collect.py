@@ -16,7 +16,7 @@ import re
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from plots.rundata import Run, restored_energy, houses_restored_per_step, h_to_clock  # noqa: E402
+from plots.rundata import Run, restored_energy, served_demand, houses_restored_per_step, h_to_clock  # noqa: E402
 from plots.sweep_figures import COLUMNS, render_sweep  # noqa: E402
 
 
@@ -74,6 +74,10 @@ def row(sweep_csv, run_dir, pen, controller, seed, rc):
         r["restored_load_kwh"] = s.get("restored_load_kwh", round(e.get("total", float("nan")), 4))
         r["restored_load_kwh_before_tg"] = round(e["before_tg"], 4) if e else ""
         r["net_served_kwh_before_tg"] = round(e["net_before_tg"], 4) if e else ""
+        dem = served_demand(run)
+        if dem:
+            r["served_demand_kwh"] = round(dem["total"], 4)
+            r["served_demand_kwh_before_tg"] = round(dem["before_tg"], 4)
         r["houses_restored"] = " ".join(map(str, houses_restored_per_step(run)))
         r["start"] = (run.scenario or {}).get("start", "")
         r["dt_s"] = run.dt_s

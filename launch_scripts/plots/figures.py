@@ -167,25 +167,51 @@ def fig_load_per_block(run, out_dir):
         i = idx[clock_to_h(r["time"])]
         p[b][i] += fnum(r["meter_kw"], 0.0)
         n[b][i] += 1
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    # Demand (load + HVAC) of the served houses, from the houses' own logs when the run has
+    # them: closer to the paper's restored demand P^D than the net meter reading.
+    demand = {b: np.zeros(len(times)) for b in blocks}
+    logs = 0
+    for h in sorted({int(r["house"]) for r in rows}):
+        log = run.table(f"houses/house_{h}.csv")
+        if not log:
+            continue
+        logs += 1
+        b = bb.get(hb.get(h, "").lower(), "?")
+        for r in log:
+            t = clock_to_h(r["time"])
+            if r.get("served") == "1" and t in idx:
+                demand[b][idx[t]] += fnum(r.get("load_kw"), 0.0) + fnum(r.get("hvac_kw"), 0.0)
+    panels = 3 if logs else 2
+    fig, axes = plt.subplots(panels, 1, figsize=(10, 3.2 * panels + 1), sharex=True,
+                             gridspec_kw={"height_ratios": [2] * (panels - 1) + [1]})
+    a1, a2 = axes[0], axes[-1]
     cmap = plt.get_cmap("tab20")
     for j, b in enumerate(blocks):
         t, y = extend(times, p[b], run.dt_h)
         step_plot(a1, t, y, color=cmap(j % 20), label=b, lw=1.8)
         t, y = extend(times, n[b], run.dt_h)
         step_plot(a2, t, y, color=cmap(j % 20), lw=1.8)
+        if logs:
+            t, y = extend(times, demand[b], run.dt_h)
+            step_plot(axes[1], t, y, color=cmap(j % 20), lw=1.8)
+    if logs:
+        axes[1].set_ylabel("served houses' demand\nload + HVAC (kW)")
+        axes[1].set_title(f"Demand restored per block (houses' own logs, {logs} of {len(hb)} houses)", fontsize=10)
     a1.axhline(0, color="black", lw=0.6)
     a1.set_ylabel("served houses' net meter power (kW)\n(negative: houses export)")
     a1.legend(ncol=6, fontsize=8, loc="best")
     a1.set_title("Load served per bus block (houses' meter readings while energized)")
     a2.set_ylabel("houses served")
     tg = run.tg_return_h()
-    for ax in (a1, a2):
-        if tg is not None:
+    for ax in axes:
+        if tg is not None and times and tg <= times[-1] + run.dt_h:
             ax.axvline(tg, color="red", ls="--", lw=1, label="TG returns")
         ax.grid(alpha=0.3)
     clock_axis(a2, times[-1] - times[0] if times else None)
-    f.data = {"p_kw": {b: p[b].tolist() for b in blocks}, "served": {b: n[b].tolist() for b in blocks}}
+    f.data = {"p_kw": {b: p[b].tolist() for b in blocks}, "served": {b: n[b].tolist() for b in blocks},
+              "demand_kw": {b: demand[b].tolist() for b in blocks} if logs else None}
+    if not logs:
+        f.note = "no house logs (houses/house_<id>.csv): demand panel left out"
     return save(fig, out_dir, f)
 
 

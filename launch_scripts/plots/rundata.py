@@ -260,6 +260,29 @@ def restored_energy(run):
     return out
 
 
+def served_demand(run):
+    """Demand (load + HVAC) of the houses while served, from their own logs
+    (houses/house_<id>.csv), kWh: {"total", "before_tg", "houses_with_log"}; None without logs.
+    Closer to the paper's restored demand P^D than the meter readings."""
+    rows = run.table("houses.csv") or []
+    ids = sorted({int(r["house"]) for r in rows}) or sorted(run.house_bus())
+    tg = run.tg_return_h()
+    out = {"total": 0.0, "before_tg": 0.0, "houses_with_log": 0}
+    for h in ids:
+        log = run.table(f"houses/house_{h}.csv")
+        if not log:
+            continue
+        out["houses_with_log"] += 1
+        for r in log:
+            if r.get("served") != "1":
+                continue
+            e = (fnum(r.get("load_kw"), 0.0) + fnum(r.get("hvac_kw"), 0.0)) * run.dt_h
+            out["total"] += e
+            if tg is None or clock_to_h(r["time"]) < tg - 1e-9:
+                out["before_tg"] += e
+    return out if out["houses_with_log"] else None
+
+
 def houses_restored_per_step(run):
     s = (run.summary or {}).get("houses_restored")
     if s is not None:

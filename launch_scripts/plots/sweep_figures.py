@@ -13,7 +13,7 @@ from .rundata import clock_to_h, fnum  # noqa: E402
 
 # sweep.csv columns, in order (sweep.sh writes them through sweep_collect.py)
 COLUMNS = ["penetration", "controller", "seed", "status", "run_dir", "restored_load_kwh",
-           "restored_load_kwh_before_tg", "net_served_kwh_before_tg", "houses_restored", "start", "dt_s", "tg_returns_at",
+           "restored_load_kwh_before_tg", "net_served_kwh_before_tg", "served_demand_kwh", "served_demand_kwh_before_tg", "houses_restored", "start", "dt_s", "tg_returns_at",
            "all_blocks_energized_at", "limit_violations", "refused_commands", "mpc_time_s", "wall_s"]
 
 
@@ -56,10 +56,14 @@ def fig_sweep_restored(rows, out_dir):
                label=f"{c}: whole run", alpha=0.45)
         a1.plot(x + (j - (len(controllers) - 1) / 2) * width, [before.get(p, np.nan) for p in pens], marker="o",
                 ls="-", label=f"{c}: before the TG returns")
-        data[c] = {"restored_kwh": tot, "restored_before_tg_kwh": before}
+        demand = _mean_by(good, c, "served_demand_kwh_before_tg")
+        if demand:
+            a1.plot(x + (j - (len(controllers) - 1) / 2) * width, [demand.get(p, np.nan) for p in pens], marker="^",
+                    ls=":", label=f"{c}: demand served before the TG (house logs)")
+        data[c] = {"restored_kwh": tot, "restored_before_tg_kwh": before, "demand_before_tg_kwh": demand}
     a1.set_xticks(x, [f"{p:g} %" for p in pens])
     a1.set_xlabel("GEI penetration")
-    a1.set_ylabel("restored load (kWh), served houses' meter energy")
+    a1.set_ylabel("restored load (kWh)")
     a1.axhline(0, color="black", lw=0.5)
     a1.set_title("Restored load-hours (mean over seeds)")
     a1.legend(fontsize=8)
