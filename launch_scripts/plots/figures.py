@@ -245,7 +245,8 @@ def fig_gfm_frequency(run, out_dir):
     if rocof_lim is not None:
         axes[1].axhline(rocof_lim, color="red", ls="--", label=f"RoCoF limit {rocof_lim} Hz/s")
     if nad_dev is not None:
-        axes[2].axhline(60.0 - nad_dev, color="red", ls="--", label=f"nadir limit {60.0 - nad_dev:.2f} Hz")
+        axes[2].axhline(60.0 - nad_dev, color="red", ls="--", label=f"nadir limits 60 ± {nad_dev:g} Hz")
+        axes[2].axhline(60.0 + nad_dev, color="red", ls="--")
     axes[0].set_ylabel("frequency (Hz)")
     axes[1].set_ylabel("|RoCoF| (Hz/s)")
     axes[2].set_ylabel("frequency nadir (Hz)")
@@ -522,47 +523,53 @@ def _pick(cols, *words):
 
 
 def fig_frequency_check(run, out_dir):
-    f = Figure("frequency_check", "Simulated versus predicted frequency nadir and RoCoF per step")
+    """frequency_check.csv (grid_sim): step,time,gfm,island,tg_tied,dp_kw,sim_nadir_hz,
+    pred_nadir_hz,sim_rocof_hz_s,pred_rocof_hz_s,sim_qss_hz,pred_qss_hz; the columns are
+    found by name, so that a panel whose pair is absent is left out."""
+    f = Figure("frequency_check", "Simulated versus predicted frequency nadir, RoCoF and QSS per step")
     rows = run.table("frequency_check.csv")
     if not rows:
         return skipped(f, "frequency_check.csv missing or empty (grid_sim without the frequency check)")
     cols = list(rows[0].keys())
-    nad_sim = _pick(cols, "nadir", "sim")
-    nad_pred = _pick(cols, "nadir", "pred")
-    roc_sim = _pick(cols, "rocof", "sim")
-    roc_pred = _pick(cols, "rocof", "pred")
-    if not (nad_sim and nad_pred):
+    pairs = []
+    for what, unit, ylabel in (("nadir", "Hz", "frequency nadir (Hz)"), ("rocof", "Hz/s", "|RoCoF| (Hz/s)"),
+                               ("qss", "Hz", "quasi-steady-state frequency (Hz)")):
+        cs, cp = _pick(cols, what, "sim"), _pick(cols, what, "pred")
+        if cs and cp:
+            pairs.append((what, cs, cp, ylabel))
+    if not pairs or pairs[0][0] != "nadir":
         return skipped(f, f"frequency_check.csv has no simulated/predicted nadir columns (columns: {cols})")
     key = _pick(cols, "gfm") or _pick(cols, "island")
     groups = sorted({r[key] for r in rows}) if key else [None]
-    panels = 2 if roc_sim and roc_pred else 1
-    fig, axes = plt.subplots(panels, 1, figsize=(10, 4 * panels), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(len(pairs), 1, figsize=(10, 3.6 * len(pairs)), sharex=True, squeeze=False)
     data = {}
+    lim = run.limits()
     for j, g in enumerate(groups):
         rs = [r for r in rows if key is None or r[key] == g]
         t = [clock_to_h(r["time"]) for r in rs]
         c = plt.get_cmap("tab10")(j % 10)
         lab = f"{g} " if g else ""
-        ns, npd = [fnum(r[nad_sim]) for r in rs], [fnum(r[nad_pred]) for r in rs]
-        axes[0, 0].plot(t, ns, marker="o", color=c, label=f"{lab}simulated nadir")
-        axes[0, 0].plot(t, npd, marker="x", ls="--", color=c, label=f"{lab}predicted nadir (MPC)")
-        data[g or "all"] = {"nadir_sim": ns, "nadir_pred": npd}
-        if panels == 2:
-            rs_, rp = [fnum(r[roc_sim]) for r in rs], [fnum(r[roc_pred]) for r in rs]
-            axes[1, 0].plot(t, np.abs(rs_), marker="o", color=c, label=f"{lab}simulated |RoCoF|")
-            axes[1, 0].plot(t, np.abs(rp), marker="x", ls="--", color=c, label=f"{lab}predicted |RoCoF|")
-            data[g or "all"].update({"rocof_sim": rs_, "rocof_pred": rp})
-    lim = run.limits()
-    if lim.get("nadir_max_deviation_hz") is not None:
-        axes[0, 0].axhline(60 - lim["nadir_max_deviation_hz"], color="red", ls="--", label="nadir limit")
-    if panels == 2 and lim.get("rocof_hz_per_s") is not None:
-        axes[1, 0].axhline(lim["rocof_hz_per_s"], color="red", ls="--", label="RoCoF limit")
-        axes[1, 0].set_ylabel("|RoCoF| (Hz/s)")
-    axes[0, 0].set_ylabel("frequency nadir (Hz)")
-    axes[0, 0].set_title("Time-domain VSG simulation versus the MPC's algebraic predictions")
-    for ax in axes[:, 0]:
+        d = data.setdefault(g or "all", {})
+        for ax, (what, cs, cp, _) in zip(axes[:, 0], pairs):
+            ys, yp = [fnum(r[cs]) for r in rs], [fnum(r[cp]) for r in rs]
+            d[f"{what}_sim"], d[f"{what}_pred"] = ys, yp
+            if what == "rocof":
+                ys, yp = np.abs(ys), np.abs(yp)
+            ax.plot(t, ys, marker="o", color=c, label=f"{lab}simulated")
+            ax.plot(t, yp, marker="x", ls="--", color=c, label=f"{lab}predicted (MPC's equations)")
+    for ax, (what, _, _, ylabel) in zip(axes[:, 0], pairs):
+        ax.set_ylabel(ylabel)
+        if what == "nadir" and lim.get("nadir_max_deviation_hz") is not None:
+            ax.axhline(60 - lim["nadir_max_deviation_hz"], color="red", ls="--", label="nadir limits (60 ± dev)")
+            ax.axhline(60 + lim["nadir_max_deviation_hz"], color="red", ls="--")
+        if what == "rocof" and lim.get("rocof_hz_per_s") is not None:
+            ax.axhline(lim["rocof_hz_per_s"], color="red", ls="--", label="RoCoF limit")
+        if what == "qss" and lim.get("qss_max_deviation_hz") is not None:
+            ax.axhline(60 - lim["qss_max_deviation_hz"], color="red", ls="--", label="QSS limits (60 ± dev)")
+            ax.axhline(60 + lim["qss_max_deviation_hz"], color="red", ls="--")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, ncol=2)
+    axes[0, 0].set_title("Time-domain VSG simulation (grid_sim) versus the MPC's algebraic predictions")
     ts = sorted({clock_to_h(r["time"]) for r in rows})
     clock_axis(axes[-1, 0], ts[-1] - ts[0])
     f.data = data

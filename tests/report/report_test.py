@@ -203,7 +203,7 @@ def t_missing_inputs(work):
     for name in ("voltages.csv", "FlexibilityRange.csv", "summary.json"):
         (d / name).unlink(missing_ok=True)
     shutil.rmtree(d / "houses", ignore_errors=True)
-    (d / "frequency_check.csv").write_text("step,time,gfm,nadir_sim_hz,nadir_pred_hz\n")  # header only
+    (d / "frequency_check.csv").write_text("step,time,gfm,island,tg_tied,dp_kw,sim_nadir_hz,pred_nadir_hz\n")  # header only
     gfm_header = (d / "gfm.csv").read_text().splitlines()[0]
     (d / "gfm.csv").write_text(gfm_header + "\n")
     p = subprocess.run([PY, str(ROOT / "launch_scripts/make_report.py"), str(d), "--scenario", str(FIVE)],
@@ -250,10 +250,12 @@ def t_optional_figures(work):
             lines.append(f"0,{t},{bus},1,{v}")
             expect[b] = (min(expect.get(b, (9, 0))[0], v), max(expect.get(b, (9, 0))[1], v))
     (d / "voltages.csv").write_text("\n".join(lines) + "\n")
-    fc = ["step,time,gfm,nadir_sim_hz,nadir_pred_hz,rocof_sim_hz_s,rocof_pred_hz_s"]
+    # grid_sim's columns (GridSimApp: frequency_check.csv)
+    fc = ["step,time,gfm,island,tg_tied,dp_kw,sim_nadir_hz,pred_nadir_hz,sim_rocof_hz_s,pred_rocof_hz_s,"
+          "sim_qss_hz,pred_qss_hz"]
     for r in rows(d / "gfm.csv"):
-        fc.append(f"{r['step']},{r['time']},{r['gfm']},{r['nadir_hz']},{float(r['nadir_hz']) - 0.01},"
-                  f"{r['rocof_hz_s']},{float(r['rocof_hz_s']) * 0.9}")
+        fc.append(f"{r['step']},{r['time']},{r['gfm']},0,0,{r['p_kw']},{r['nadir_hz']},{float(r['nadir_hz']) - 0.01},"
+                  f"{r['rocof_hz_s']},{float(r['rocof_hz_s']) * 0.9},{r['f_hz']},{float(r['f_hz']) + 0.01}")
     (d / "frequency_check.csv").write_text("\n".join(fc) + "\n")
     p = subprocess.run([PY, str(ROOT / "launch_scripts/make_report.py"), str(d)], capture_output=True, text=True,
                        timeout=300)
@@ -273,6 +275,7 @@ def t_optional_figures(work):
     gfm = rows(d / "gfm.csv")
     for g, s in f.data.items():
         check(s["nadir_sim"] == [float(r["nadir_hz"]) for r in gfm if r["gfm"] == g], f"frequency_check: {g} nadir")
+        check(s["qss_pred"] == [float(r["f_hz"]) + 0.01 for r in gfm if r["gfm"] == g], f"frequency_check: {g} QSS")
 
 
 def t_sweep_small(work):
