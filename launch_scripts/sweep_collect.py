@@ -100,12 +100,48 @@ def row(sweep_csv, run_dir, pen, controller, seed, rc):
                                         "restored_load_kwh_before_tg", "all_blocks_energized_at")}))
 
 
+def print_table(sweep_csv):
+    """Energy before the TG per penetration and controller (mean over seeds), and the two
+    things the issue asks the sweep to show: rising with penetration, MPC not below greedy."""
+    if not sweep_csv.exists():
+        return
+    with open(sweep_csv, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["status"] == "ok"]
+    for col, what in (("restored_load_kwh_before_tg", "restored load (grid energy to served houses)"),
+                      ("served_demand_kwh_before_tg", "demand of served houses (house logs)")):
+        by = {}
+        for r in rows:
+            if r.get(col) not in (None, ""):
+                by.setdefault((r["controller"], float(r["penetration"])), []).append(float(r[col]))
+        if not by:
+            continue
+        mean = {k: sum(v) / len(v) for k, v in by.items()}
+        pens = sorted({p for _, p in mean})
+        ctls = sorted({c for c, _ in mean})
+        print(f"{what} before the TG returns, kWh (mean over seeds):")
+        print("  penetration " + " ".join(f"{c:>10}" for c in ctls))
+        for p in pens:
+            print(f"  {p:>10g} % " + " ".join(f"{mean[(c, p)]:>10.2f}" if (c, p) in mean else f"{'failed':>10}"
+                                            for c in ctls))
+        for c in ctls:
+            ys = [mean[(c, p)] for p in pens if (c, p) in mean]
+            if len(ys) > 1:
+                rising = all(b >= a - 1e-9 for a, b in zip(ys, ys[1:]))
+                print(f"  {c}: {'rises' if rising else 'does NOT rise'} with penetration")
+        if "mpc" in ctls and "greedy" in ctls:
+            below = [p for p in pens if (("mpc", p) in mean and ("greedy", p) in mean
+                                         and mean[("mpc", p)] < mean[("greedy", p)] - 1e-9)]
+            print("  mpc " + (f"below greedy at {', '.join(f'{p:g} %' for p in below)}" if below
+                              else "not below greedy at any penetration with both"))
+
+
 def main(argv):
     if len(argv) >= 2 and argv[1] == "variant" and len(argv) == 7:
         variant(*argv[2:])
     elif len(argv) >= 2 and argv[1] == "row" and len(argv) == 8:
         row(*argv[2:])
     elif len(argv) == 3 and argv[1] == "figures":
+        print_table(pathlib.Path(argv[2]) / "sweep.csv")
         for f in render_sweep(argv[2]):
             print(f"  {f.name}: {f.path if f.path else 'skipped'}{' (' + f.note + ')' if f.note else ''}")
     else:
