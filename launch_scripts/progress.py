@@ -5,17 +5,18 @@
 
 Follows RUN_DIR/logs/grid_sim.log (grid_sim logs "step k/K HH:MM: ..." after each step) and
 prints one line per finished step. K is taken from the log when TOTAL_STEPS is not given.
-Ends when grid_sim logs "run finished", when process PID (e.g. run_scenario.sh) has ended,
-or on Ctrl-C. The estimate is the mean wall time per finished step times the steps left.
-To run it beside a run:
-    launch_scripts/run_scenario.sh SCENARIO --out DIR & rs=$!
-    /usr/bin/python3 launch_scripts/progress.py DIR --pid $rs
-    wait $rs
+Ends when grid_sim logs "run finished", when process PID has ended, on SIGTERM (after a
+last read of the log) or on Ctrl-C. The estimate is the mean wall time per finished step
+times the steps left. In a script, beside a run in the foreground (so that Ctrl-C reaches it):
+    /usr/bin/python3 launch_scripts/progress.py DIR & prog=$!
+    launch_scripts/run_scenario.sh SCENARIO --out DIR || rc=$?
+    kill $prog 2>/dev/null; wait $prog 2>/dev/null
 """
 import argparse
 import os
 import pathlib
 import re
+import signal
 import sys
 import time
 
@@ -41,6 +42,9 @@ def alive(pid):
         return pathlib.Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"
     except (OSError, IndexError):
         return False
+
+
+STOP = {"requested": False}  # set by SIGTERM: read the log once more, then end
 
 
 def follow(run_dir, total=None, pid=None, interval=1.0, out=sys.stdout, clock=time.monotonic):
@@ -76,6 +80,8 @@ def follow(run_dir, total=None, pid=None, interval=1.0, out=sys.stdout, clock=ti
                 elif "run finished" in line:
                     print(f"run finished after {fmt_s(clock() - t0)} ({last_k} steps)", file=out, flush=True)
                     return 0
+        if STOP["requested"]:
+            return 0
         if not alive(pid):
             print(f"run ended after {fmt_s(clock() - t0)} at step {last_k}"
                   f"{'' if total is None else f' of {total}'}", file=out, flush=True)
@@ -90,6 +96,7 @@ def main(argv=None):
     ap.add_argument("--pid", type=int, help="stop following when this process has ended")
     ap.add_argument("--interval", type=float, default=1.0, help="seconds between log reads")
     a = ap.parse_args(argv)
+    signal.signal(signal.SIGTERM, lambda *_: STOP.update(requested=True))
     try:
         return follow(a.run_dir, a.total_steps, a.pid, a.interval)
     except KeyboardInterrupt:

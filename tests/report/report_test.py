@@ -364,6 +364,21 @@ def t_progress(work):
     log.write_text("[x] step 1/4 09:00: y\n")
     rc = progress.follow(d, 8, 2 ** 22 + 12345, 0.05, out=buf)
     check("step 1 of 8" in buf.getvalue() and "run ended" in buf.getvalue(), buf.getvalue())
+    # SIGTERM (how a script stops it after the run): reads the log once more, then ends.
+    import signal
+    pr = subprocess.Popen([PY, str(ROOT / "launch_scripts/progress.py"), str(d), "--interval", "0.2"],
+                          stdout=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    with open(log, "a") as f:
+        f.write("[x] step 2/4 09:15: y\n")
+    pr.send_signal(signal.SIGTERM)
+    try:
+        so, _ = pr.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        pr.kill()
+        fail("progress.py did not end on SIGTERM")
+    check(pr.returncode == 0, f"progress.py exit code {pr.returncode} on SIGTERM")
+    check("step 1 of 4" in so and "step 2 of 4" in so, f"lines before SIGTERM lost: {so!r}")
 
 
 TESTS = {"run": t_run, "figures_from_run": t_figures_from_run, "data_in_range": t_data_in_range,
