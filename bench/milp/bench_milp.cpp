@@ -73,6 +73,7 @@ void run(double gei, int steps, double time_limit_s, bool warm, unsigned seed) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress visible when redirected
   CLI::App app("black-start MILP benchmark (synthetic IEEE-123-sized instance)");
   int steps = 16;
   double time_limit_s = 45.0;

@@ -19,7 +19,8 @@ MipStart holdStart(const BlackStartInput& in, const BlackStartModel& model);
 // Grow every island along its ESWs, one block per interval, in breadth-first
 // order from the energized blocks and the GFM blocks (started in interval 1);
 // each dead block is closed in from one parent only; SSWs stay open; passive
-// houses keep their present connection. May be infeasible (RoCoF, energy):
+// houses are picked up within a per-island step, capacity and energy budget.
+// May be infeasible (RoCoF, energy):
 // evaluate it before use.
 MipStart greedyStart(const BlackStartInput& in, const BlackStartModel& model);
 

@@ -7,6 +7,7 @@
 #include "tests/utility_controller/milp/SmallFeeder.h"
 #include "utility_controller/milp/BlackStartModel.h"
 #include "utility_controller/milp/BlackStartPlanner.h"
+#include "utility_controller/milp/StartHeuristics.h"
 
 namespace gei::milp {
 namespace {
@@ -198,6 +199,27 @@ TEST(milp_warm_start, ShiftedPlanIsAcceptedAndGivesTheSameOptimum) {
     EXPECT_GE(v, model.milp.columns[col].lb - 1e-9) << model.milp.columns[col].name;
     EXPECT_LE(v, model.milp.columns[col].ub + 1e-9) << model.milp.columns[col].name;
   }
+}
+
+// The constructive starts are feasible here, never better than the optimum,
+// and the greedy one grows the island and picks up houses.
+TEST(milp_start, GreedyAndHoldStartsAreFeasible) {
+  auto f = loadFeeder();
+  f.geiHouse("h1", 2, 0.0, 4.0);
+  for (int i = 0; i < 3; ++i) f.passiveHouse("p" + std::to_string(i), 3, 3.0);
+  const auto model = buildBlackStartModel(f.in);
+  double hold = 0.0, greedy = 0.0;
+  ASSERT_TRUE(evaluateStart(model.milp, holdStart(f.in, model), hold));
+  ASSERT_TRUE(evaluateStart(model.milp, greedyStart(f.in, model), greedy));
+  EXPECT_NEAR(hold, 0.0, 1e-6);  // nothing energized beyond G, no load there
+  EXPECT_GT(greedy, hold + 1.0);
+  const auto o = solveWithCbc(model.milp, solveOptionsFrom(f.in.options));
+  ASSERT_EQ(o.status, SolveStatus::Optimal);
+  EXPECT_LE(greedy, o.objective + 1e-6);
+  int picked = 0;
+  for (const auto& [col, v] : greedyStart(f.in, model))
+    picked += model.milp.columns[col].name.rfind("x_house", 0) == 0 && v > 0.5 ? 1 : 0;
+  EXPECT_GT(picked, 0);
 }
 
 }  // namespace
