@@ -260,6 +260,43 @@ def fig_gfm_frequency(run, out_dir):
     return save(fig, out_dir, f)
 
 
+def fig_gfm_power(run, out_dir):
+    f = Figure("gfm_power", "GFM active and reactive power against their rating, and state of charge")
+    rows = run.table("gfm.csv")
+    if not rows:
+        return skipped(f, "gfm.csv missing or empty")
+    rated = {g["name"]: g for g in (run.scenario or {}).get("gfms") or []}
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 7), sharex=True)
+    data = {}
+    for j, g in enumerate(sorted({r["gfm"] for r in rows})):
+        rs = [r for r in rows if r["gfm"] == g]
+        t = [clock_to_h(r["time"]) for r in rs]
+        c = plt.get_cmap("tab10")(j % 10)
+        p, q, soc = [fnum(r["p_kw"]) for r in rs], [fnum(r["q_kvar"]) for r in rs], [fnum(r["soc"]) for r in rs]
+        a1.plot(t, p, marker="o", color=c, label=f"{g} P (kW, + discharging)")
+        a1.plot(t, q, marker="x", ls=":", color=c, label=f"{g} Q (kvar)")
+        a2.plot(t, np.array(soc) * 100, marker="o", color=c, label=f"{g} state of charge")
+        if g in rated and rated[g].get("s_rated_kva"):
+            s_r = float(rated[g]["s_rated_kva"])
+            a1.axhline(s_r, color=c, ls="--", lw=0.8, label=f"{g} rating ±{s_r:g} kVA")
+            a1.axhline(-s_r, color=c, ls="--", lw=0.8)
+        if g in rated and rated[g].get("soc_min") is not None:
+            a2.axhline(100 * float(rated[g]["soc_min"]), color=c, ls="--", lw=0.8, label=f"{g} minimum SoC")
+        data[g] = {"p_kw": p, "q_kvar": q, "soc": soc}
+    a2.axhline(100, color="gray", lw=0.6)
+    a1.axhline(0, color="black", lw=0.5)
+    a1.set_ylabel("power (kW, kvar)")
+    a2.set_ylabel("state of charge (%)")
+    a1.set_title("Grid-forming BESS output per step")
+    for ax in (a1, a2):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, ncol=2)
+    ts = sorted({clock_to_h(r["time"]) for r in rows})
+    clock_axis(a2, ts[-1] - ts[0])
+    f.data = data
+    return save(fig, out_dir, f)
+
+
 def fig_voltages(run, out_dir):
     f = Figure("voltages", "Node voltages per block against 0.95/1.05 pu")
     rows = run.table("voltages.csv")
@@ -576,7 +613,7 @@ def fig_frequency_check(run, out_dir):
     return save(fig, out_dir, f)
 
 
-RUN_FIGURES = (fig_cranking_path, fig_load_per_block, fig_gfm_frequency, fig_voltages, fig_flex_ranges,
+RUN_FIGURES = (fig_cranking_path, fig_load_per_block, fig_gfm_frequency, fig_gfm_power, fig_voltages, fig_flex_ranges,
                fig_dispatch, fig_house_tracking, fig_house_inside, fig_frequency_check)
 
 

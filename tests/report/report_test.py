@@ -188,7 +188,16 @@ def t_data_in_range(work):
     if f.path:
         for b in f.data["v_min"]:
             check(0.9 <= f.data["v_min"][b] and f.data["v_max"][b] <= 1.1, f"block {b}: voltages outside 0.9-1.1 pu")
-    # Last, so that a failure here says the rest is in range.
+    # Last, so that a failure here says the rest is in range: the GFMs within their rating
+    # and charge, their frequencies within 59-61 Hz.
+    f = F.fig_gfm_power(run, out)
+    rated = {g["name"]: g for g in run.scenario["gfms"]}
+    for g, s in f.data.items():
+        s_r = float(rated[g]["s_rated_kva"])
+        for p, q in zip(s["p_kw"], s["q_kvar"]):
+            check(math.hypot(p, q) <= 1.05 * s_r, f"{g}: |S| = {math.hypot(p, q):.1f} kVA beyond its {s_r} kVA rating")
+        for x in s["soc"]:
+            check(0.0 <= x <= 1.0, f"{g}: state of charge {x} outside 0-1")
     f = F.fig_gfm_frequency(run, out)
     for g, s in f.data.items():
         for x in s["f_hz"] + s["nadir_hz"]:
