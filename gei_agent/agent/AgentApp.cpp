@@ -63,11 +63,9 @@ int AgentApp::run(const std::atomic<bool>& stop) {
   // How long phase 4 waits for this step's MeterStatus/DispatchSignal after the clock:
   // they were written before the clock, so only transport delay is waited for.
   const auto sample_wait = duration<double>(std::min(10.0, scenario_.runtime.phase_deadline_s / 2));
-  struct PendingOperation {
-    int step;
-    steady_clock::time_point since;
-  };
-  std::optional<PendingOperation> pending;
+  // The step whose operation (phase 4) is pending, or -1, and since when.
+  int pending_step = -1;
+  steady_clock::time_point pending_since{};
 
   while (!stop.load()) {
     participant.waitForData(milliseconds(100));
@@ -106,7 +104,10 @@ int AgentApp::run(const std::atomic<bool>& stop) {
         stepDone(k, 2, ok, range.fallback ? "range fallback" : "");
         ranges_done = k;
       }
-      if (clock->phase() == 4 && operated < k && !pending) pending = PendingOperation{k, steady_clock::now()};
+      if (clock->phase() == 4 && operated < k && pending_step < 0) {
+        pending_step = k;
+        pending_since = steady_clock::now();
+      }
     } else if (clock_in.aliveWriters() == 0 && clock_seen && clock_in.matched() == 0) {
       log_->error("grid_sim is gone (SimClock writer lost); stopping");
       return kExitRuntimeError;
@@ -114,11 +115,11 @@ int AgentApp::run(const std::atomic<bool>& stop) {
 
     // Phase 4 of step k: operate once this step's MeterStatus is in hand (and the
     // DispatchSignal, if energized), or after a short wait.
-    if (pending) {
-      const int k = pending->step;
+    if (pending_step >= 0) {
+      const int k = pending_step;
       auto st = status_by_step.find(k);
       auto dp = dispatch_by_step.find(k);
-      const bool waited_out = steady_clock::now() - pending->since > sample_wait;
+      const bool waited_out = steady_clock::now() - pending_since > sample_wait;
       const bool energized = st != status_by_step.end() && st->second.energized();
       if (st == status_by_step.end() && !waited_out) continue;
       if (energized && dp == dispatch_by_step.end() && !waited_out) continue;
@@ -145,7 +146,7 @@ int AgentApp::run(const std::atomic<bool>& stop) {
       const bool ok = meter_out.write(m);
       stepDone(k, 4, ok, note);
       operated = k;
-      pending.reset();
+      pending_step = -1;
       status_by_step.erase(status_by_step.begin(), status_by_step.upper_bound(k));
       dispatch_by_step.erase(dispatch_by_step.begin(), dispatch_by_step.upper_bound(k));
     }

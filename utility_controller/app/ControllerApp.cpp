@@ -92,7 +92,9 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
   int planned = -1;
   bool clock_seen = false;
   const auto started = steady_clock::now();
-  std::optional<steady_clock::time_point> phase3_since;
+  // When phase 3 of the pending step began (meaningful while planning_started).
+  bool planning_started = false;
+  steady_clock::time_point phase3_since{};
   // Ranges were written before the houses acknowledged phase 2; wait only for transport.
   const auto range_wait = duration<double>(std::min(10.0, scenario_.runtime.phase_deadline_s / 2));
 
@@ -126,7 +128,10 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
     }
     const int k = clock->step();
     if (clock->phase() != 3 || planned >= k) continue;
-    if (!phase3_since) phase3_since = steady_clock::now();
+    if (!planning_started) {
+      planning_started = true;
+      phase3_since = steady_clock::now();
+    }
 
     // Wait for this step's GridState and the ranges of every house not declared absent.
     std::set<int> absent(clock->absent_houses().begin(), clock->absent_houses().end());
@@ -135,7 +140,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
     for (const auto& h : scenario_.houses)
       if (!absent.count(h.id) && !ranges.count(h.id)) missing.push_back(h.id);
     const bool have_grid = grid_by_step.count(k) > 0;
-    const bool waited_out = steady_clock::now() - *phase3_since > range_wait;
+    const bool waited_out = steady_clock::now() - phase3_since > range_wait;
     if ((!missing.empty() || !have_grid) && !waited_out) continue;
     if (!missing.empty()) {
       std::string list;
@@ -146,7 +151,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       log_->error("step {}: no GridState; publishing no plan", k);
       stepDone(k, 3, false, "no GridState");
       planned = k;
-      phase3_since.reset();
+      planning_started = false;
       continue;
     }
 
@@ -199,7 +204,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
                plan.solve_s, plan.fallback ? " (FALLBACK plan)" : "");
     stepDone(k, 3, ok, plan.fallback ? "fallback plan" : "");
     planned = k;
-    phase3_since.reset();
+    planning_started = false;
     grid_by_step.erase(grid_by_step.begin(), grid_by_step.upper_bound(k));
     ranges_by_step.erase(ranges_by_step.begin(), ranges_by_step.upper_bound(k));
   }
