@@ -123,7 +123,11 @@ def fig_sweep_mpc_vs_greedy(rows, out_dir):
     data = {}
     for c, m in (("mpc", "o"), ("greedy", "s")):
         before = _mean_by(good, c, "restored_load_kwh_before_tg")
-        a1.plot(pens, [before.get(p, np.nan) for p in pens], marker=m, label=c)
+        a1.plot(pens, [before.get(p, np.nan) for p in pens], marker=m, label=f"{c}: grid energy to served houses")
+        demand = _mean_by(good, c, "served_demand_kwh_before_tg")
+        if demand:
+            a1.plot(pens, [demand.get(p, np.nan) for p in pens], marker=m, ls=":",
+                    label=f"{c}: demand of served houses (house logs)")
         all_at = {}
         for r in good:
             if r["controller"] == c and clock_to_h(r["all_blocks_energized_at"]) is not None:
@@ -137,7 +141,9 @@ def fig_sweep_mpc_vs_greedy(rows, out_dir):
     a2.set_ylabel("all blocks energized at (time of day)")
     from matplotlib.ticker import FuncFormatter
     from .rundata import h_to_clock
+    from matplotlib.ticker import MultipleLocator
     a2.yaxis.set_major_formatter(FuncFormatter(lambda h, _: h_to_clock(h)))
+    a2.yaxis.set_major_locator(MultipleLocator(0.25))
     a2.set_title("When every block is energized (lower is better)")
     for ax in (a1, a2):
         ax.grid(alpha=0.3)

@@ -335,6 +335,21 @@ def t_sweep_small(work):
     else:
         check(not (out / "figures/sweep_mpc_vs_greedy.png").exists(), "mpc_vs_greedy drawn without both controllers")
         check("sweep_mpc_vs_greedy: skipped" in p.stdout, "no note for the missing MPC runs")
+        # Format check of the MPC-versus-greedy renderer while the MPC is not available: the
+        # greedy rows copied under the name mpc (not a result), the figure must show them.
+        fake = work / "sweep_format"
+        fake.mkdir(exist_ok=True)
+        copies = [dict(r, controller="mpc") for r in rs if r["controller"] == "greedy"]
+        with open(fake / "sweep.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(rs[0].keys()))
+            w.writeheader()
+            w.writerows([r for r in rs if r["controller"] == "greedy"] + copies)
+        from plots.sweep_figures import render_sweep
+        figs = {f.name: f for f in render_sweep(fake)}
+        m = figs["sweep_mpc_vs_greedy"]
+        check(m.path is not None, f"sweep_mpc_vs_greedy not drawn: {m.note}")
+        png_nontrivial(m.path, "sweep_mpc_vs_greedy")
+        check(m.data["mpc"]["before_tg_kwh"] == m.data["greedy"]["before_tg_kwh"], "mpc_vs_greedy data")
 
 
 def t_progress(work):
