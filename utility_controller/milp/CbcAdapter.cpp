@@ -164,7 +164,10 @@ SolveOutcome solveWithCbc(const MilpModel& model, const SolveOptions& opt,
     o.message = "invalid model: " + problems.front();
     return o;
   }
-  bool preprocess = opt.preprocess;
+  // CBC 2.10.8 segfaults in CglPreProcess::postProcess when a MIP start and a
+  // time limit meet preprocessing (seen on the IEEE-123-sized instance): with a
+  // start, solve without preprocessing.
+  bool preprocess = opt.preprocess && start.empty();
   for (int attempt = 0; attempt < 2; ++attempt) {
     RawResult r = runCbc(model, opt, preprocess, start);
     o.nodes += r.nodes;
@@ -185,9 +188,17 @@ SolveOutcome solveWithCbc(const MilpModel& model, const SolveOptions& opt,
       o.best_bound = r.bound;
       break;
     }
-    std::vector<double> x = polish(model, r.x);
+    // CBC's point with integers rounded; polished (fixed-integer LP) only when
+    // that fails the check.
+    std::vector<double> x = r.x;
+    for (std::size_t j = 0; j < x.size(); ++j)
+      if (model.columns[j].type != ColumnType::Continuous) x[j] = std::round(x[j]);
+    Violation v = model.check(x);
+    if (v.max_abs > opt.feasibility_tol) {
+      x = polish(model, r.x);
+      v = x.empty() ? Violation{kInf, "fixed-integer LP infeasible"} : model.check(x);
+    }
     const double obj = x.empty() ? 0.0 : model.objective(x);
-    const Violation v = x.empty() ? Violation{kInf, "fixed-integer LP infeasible"} : model.check(x);
     const bool wrong = v.max_abs > opt.feasibility_tol ||
                        std::abs(obj - r.objective) > 1e-4 * (1.0 + std::abs(r.objective));
     o.max_violation = v.max_abs;

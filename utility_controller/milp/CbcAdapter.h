@@ -1,7 +1,7 @@
 #pragma once
 // The only place that sees CBC: solves a MilpModel and returns the outcome as
 // data. CBC/COIN exceptions are caught here. Every returned point is polished
-// (integers rounded and fixed, LP re-solved) and checked against the model's own
+// (integers rounded; fixed-integer LP re-solved if needed) and checked against the model's own
 // rows; a wrong one, or an "infeasible" from preprocessing, triggers a re-solve
 // without preprocessing.
 #include <string>
