@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <set>
 #include <thread>
 
@@ -13,8 +15,10 @@
 #include "gei_agent/house/DayProfiles.h"
 #include "grid_sim/app/Recorder.h"
 #include "grid_sim/app/RunSummary.h"
-#include "grid_sim/core/IslandBalance.h"
+#include "common/io/CsvWriter.h"
 #include "grid_sim/core/Topology.h"
+#include "grid_sim/physics/FeederPhysics.h"
+#include "grid_sim/physics/PvOutput.h"
 #include "idl/GeiTopicsPubSubTypes.h"
 
 namespace gei::gridsim {
@@ -26,6 +30,36 @@ using lockstep::StepBarrier;
 namespace {
 std::string houseName(int id) { return "house_" + std::to_string(id); }
 const std::string kUtility = "utility";
+
+// The run's physics figures for summary.json, accumulated step by step.
+struct PhysicsSummary {
+  double max_rocof_hz_s = 0, min_frequency_hz = 60, max_qss_deviation_hz = 0;
+  double v_min_pu = 0, v_max_pu = 0, max_nadir_diff_hz = 0, max_rocof_diff_hz_s = 0;
+  bool any_voltage = false;
+  physics::ViolationCounts violations;
+  std::optional<SimSeconds> merged_at;
+  std::vector<std::string> ac_failures;
+
+  void add(int k, SimSeconds t, const physics::StepPhysics& r) {
+    violations += r.violations;
+    if (!r.ac_converged) ac_failures.push_back("step " + std::to_string(k) + ": " + r.ac_message);
+    if (!r.voltages.empty()) {
+      v_min_pu = any_voltage ? std::min(v_min_pu, r.v_min_pu) : r.v_min_pu;
+      v_max_pu = any_voltage ? std::max(v_max_pu, r.v_max_pu) : r.v_max_pu;
+      any_voltage = true;
+    }
+    for (size_t i = 0; i < r.gfms.size(); ++i) {
+      const auto& g = r.gfms[i];
+      max_rocof_hz_s = std::max(max_rocof_hz_s, std::abs(g.sim_rocof_hz_s));
+      min_frequency_hz = std::min(min_frequency_hz, g.f_min_hz);
+      max_qss_deviation_hz = std::max(max_qss_deviation_hz, std::abs(g.sim_qss_hz - 60.0));
+      max_nadir_diff_hz = std::max(max_nadir_diff_hz, std::abs(g.sim_nadir_hz - g.pred_nadir_hz));
+      max_rocof_diff_hz_s = std::max(max_rocof_diff_hz_s, std::abs(g.sim_rocof_hz_s - g.pred_rocof_hz_s));
+      for (size_t j = 0; j < i && !merged_at; ++j)
+        if (r.gfms[j].island == g.island) merged_at = t;
+    }
+  }
+};
 
 int houseOf(const std::string& participant) {
   if (participant.rfind("house_", 0) != 0) return -1;
@@ -61,7 +95,12 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   Recorder recorder(options_.out_dir.empty() ? "results" : options_.out_dir, s);
   RunSummary summary(s);
   Topology topology(s);
-  IslandBalance balance(s);
+  auto physics = physics::FeederPhysics::fromScenario(s);
+  PhysicsSummary phys_sum;
+  io::CsvWriter freq_csv((options_.out_dir.empty() ? std::string("results") : options_.out_dir) + "/frequency_check.csv",
+                         {"step", "time", "gfm", "island", "tg_tied", "dp_kw", "shift_step_hz", "sim_nadir_hz", "pred_nadir_hz",
+                          "sim_rocof_hz_s", "pred_rocof_hz_s", "sim_qss_hz", "pred_qss_hz"});
+  double physics_s = 0;
 
   std::set<int> absent;         // houses declared missing at a barrier deadline
   bool utility_alive = true;
@@ -159,6 +198,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   log_->info("all participants ready after {:.2f} s ({} absent)", startup_s, absent.size());
 
   std::vector<double> f_shift(s.gfms.size(), 0.0);
+  // The plan's GFL PV set points (curtailment caps), kW; none until a plan says so.
+  std::vector<double> pv_cap_kw(s.pvs.size(), std::numeric_limits<double>::infinity());
   double net_served_kwh = 0;
   double phase_s[5] = {0, 0, 0, 0, 0};
   std::string policy;
@@ -186,18 +227,31 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
       bs.island(topology.island(static_cast<int>(b)));
       g.blocks().push_back(bs);
     }
+    // The GFMs and voltages as the last interval left them (before the first: at rest).
+    const auto& last = physics.last();
     for (size_t i = 0; i < s.gfms.size(); ++i) {
-      const auto& st = balance.gfms()[i];
       GfmState m;
       m.name(s.gfms[i].name);
-      m.p_kw(st.p_kw);
-      m.q_kvar(st.q_kvar);
-      m.f_hz(st.f_hz);
-      m.energy_kwh(st.energy_kwh);
-      m.soc(st.energy_kwh / s.gfms[i].e_max_kwh);
-      m.rocof_hz_s(st.rocof_hz_s);
-      m.nadir_hz(st.nadir_hz);
+      m.f_hz(60.0);
+      m.nadir_hz(60.0);
+      m.energy_kwh(physics.energyKwh(static_cast<int>(i)));
+      m.soc(m.energy_kwh() / s.gfms[i].e_max_kwh);
+      if (i < last.gfms.size()) {
+        const auto& st = last.gfms[i];
+        m.p_kw(st.p_kw);
+        m.q_kvar(st.q_kvar);
+        m.f_hz(st.f_hz);
+        m.rocof_hz_s(st.sim_rocof_hz_s);
+        m.nadir_hz(st.f_min_hz);
+      }
       g.gfms().push_back(m);
+    }
+    for (const auto& v : last.voltages) {
+      BusVoltage bv;
+      bv.bus(v.bus);
+      bv.phase(v.phase);
+      bv.v_pu(v.v_pu);
+      g.voltages().push_back(bv);
     }
     const auto served_before = topology.servedHouses();
     g.served_houses(std::vector<int32_t>(served_before.begin(), served_before.end()));
@@ -223,7 +277,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
         if (c.close()) closes.push_back(c.name());
         else rec.refusals.push_back({c.name(), "opening a switch is not part of black start"});
       }
-      for (const auto& r : topology.closeSwitches(closes)) rec.refusals.push_back({r.subject, r.reason});
+      const auto sync_check = [&](int i) { return physics.syncCheck(i, topology); };
+      for (const auto& r : topology.closeSwitches(closes, sync_check)) rec.refusals.push_back({r.subject, r.reason});
       std::vector<int> pickups;
       for (int id : p.served_houses()) {
         if (absent.count(id)) rec.refusals.push_back({"house " + std::to_string(id), "house absent"});
@@ -233,6 +288,9 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
       for (const auto& sp : p.gfms())
         for (size_t i = 0; i < s.gfms.size(); ++i)
           if (s.gfms[i].name == sp.name() && std::isfinite(sp.f_shift_hz())) f_shift[i] = sp.f_shift_hz();
+      for (const auto& pv : p.pvs())
+        for (size_t i = 0; i < s.pvs.size(); ++i)
+          if (s.pvs[i].name == pv.name() && std::isfinite(pv.p_max_kw()) && pv.p_max_kw() >= 0) pv_cap_kw[i] = pv.p_max_kw();
     } else {
       log_->warn("step {}: no ControlPlan; keeping the present state", k);
     }
@@ -261,8 +319,20 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     for (const auto& [id, m] : rec.meter)
       if (!absent.count(id)) meter[id] = {m.p_kw(), m.q_kvar()};
     std::vector<double> pv_kw;
-    for (const auto& pv : s.pvs) pv_kw.push_back(pvAvailableKw(pv, profiles.ghiWm2(t_k)));
-    balance.advance(topology, meter, pv_kw, f_shift, s.dt_s);
+    for (size_t i = 0; i < s.pvs.size(); ++i)
+      pv_kw.push_back(std::min(pv_cap_kw[i], physics::pvAvailableKw(s.pvs[i], profiles.ghiWm2(t_k))));
+    const auto t_phys = steady_clock::now();
+    const auto& ph = physics.advance(topology, meter, pv_kw, f_shift, s.dt_s);
+    physics_s += duration<double>(steady_clock::now() - t_phys).count();
+    if (!ph.ac_converged) log_->error("step {}: {}", k, ph.ac_message);
+    for (const auto& note : ph.notes) log_->warn("step {}: {}", k, note);
+    phys_sum.add(k, t_k, ph);
+    for (const auto& gp : ph.gfms) {
+      freq_csv << k << formatClock(t_k) << gp.name << gp.island << gp.tg_tied << gp.dp_kw << gp.shift_step_hz << gp.sim_nadir_hz
+               << gp.pred_nadir_hz << gp.sim_rocof_hz_s << gp.pred_rocof_hz_s << gp.sim_qss_hz << gp.pred_qss_hz;
+      freq_csv.endRow();
+    }
+    freq_csv.flush();
     // Restored load: energy the grid delivered to served houses (a house exporting
     // receives none); the signed net energy is kept beside it.
     double served_kwh = 0, net_kwh = 0;
@@ -304,10 +374,42 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   }
   publishClock(s.steps(), 0);
   summary.extra()["controller"] = policy;
+  {
+    auto& x = summary.extra();
+    const auto& v = phys_sum.violations;
+    x["max_rocof_hz_per_s"] = phys_sum.max_rocof_hz_s;
+    x["min_frequency_hz"] = phys_sum.min_frequency_hz;
+    x["max_qss_deviation_hz"] = phys_sum.max_qss_deviation_hz;
+    x["voltage_min_pu"] = phys_sum.any_voltage ? nlohmann::json(phys_sum.v_min_pu) : nlohmann::json(nullptr);
+    x["voltage_max_pu"] = phys_sum.any_voltage ? nlohmann::json(phys_sum.v_max_pu) : nlohmann::json(nullptr);
+    x["limit_violations"] = {{"total", v.total()}, {"voltage", v.voltage}, {"gfm_rating", v.gfm_rating},
+                             {"frequency", v.frequency}, {"rocof", v.rocof}, {"qss", v.qss},
+                             {"nadir", v.nadir}, {"soc", v.soc}};
+    x["max_nadir_sim_minus_pred_hz"] = phys_sum.max_nadir_diff_hz;
+    x["max_rocof_sim_minus_pred_hz_per_s"] = phys_sum.max_rocof_diff_hz_s;
+    x["ac_failures"] = phys_sum.ac_failures;
+    x["limits"] = {{"rocof_hz_per_s", s.limits.rocof_hz_per_s},
+                   {"frequency_min_hz", s.limits.frequency_min_hz},
+                   {"frequency_max_hz", s.limits.frequency_max_hz},
+                   {"nadir_max_deviation_hz", s.limits.nadir_max_deviation_hz},
+                   {"qss_max_deviation_hz", s.limits.qss_max_deviation_hz},
+                   {"voltage_min_pu", s.limits.voltage_min_pu},
+                   {"voltage_max_pu", s.limits.voltage_max_pu}};
+    nlohmann::json blocks = nlohmann::json::object(), types = nlohmann::json::object();
+    for (const auto& w : s.switches) {
+      blocks[w.name] = {s.blocks[w.block_a].name, s.blocks[w.block_b].name};
+      types[w.name] = w.type == scenario::SwitchType::kSsw ? "SSW" : "ESW";
+    }
+    x["switch_blocks"] = blocks;
+    x["switch_types"] = types;
+    x["islands_merged_at"] = phys_sum.merged_at ? nlohmann::json(formatClock(*phys_sum.merged_at)) : nlohmann::json(nullptr);
+  }
   summary.extra()["net_served_energy_kwh"] = std::round(net_served_kwh * 1000.0) / 1000.0;
   // Wall-clock figures (not reproducible run to run) are kept together under "timing".
   summary.extra()["timing"] = {{"startup_s", startup_s},
-                               {"phase_wall_s", {{"ranges", phase_s[2]}, {"plan", phase_s[3]}, {"operation", phase_s[4]}}}};
+                               {"phase_wall_s", {{"ranges", phase_s[2]}, {"plan", phase_s[3]}, {"operation", phase_s[4]}}},
+                               {"physics_s", physics_s},
+                               {"physics_per_step_s", s.steps() > 0 ? physics_s / s.steps() : 0.0}};
   const std::string out = options_.out_dir.empty() ? "results" : options_.out_dir;
   summary.write(out + "/summary.json", duration<double>(steady_clock::now() - wall_start).count());
   log_->info("run finished; summary in {}/summary.json", out);

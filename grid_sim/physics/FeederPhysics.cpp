@@ -404,6 +404,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
       r.energy_kwh = c.energy_kwh;
       r.soc = spec.e_max_kwh > 0 ? c.energy_kwh / spec.e_max_kwh : 0.0;
       r.dp_kw = gs.p_end_kw - c.p_end_kw;
+      r.shift_step_hz = r.f_shift_hz - c.f_shift_hz;
       r.sim_nadir_hz = r.dp_kw >= 0 ? sim.f_min_hz : sim.f_max_hz;
       r.sim_rocof_hz_s = sim.rocof_max_hz_s;
       r.sim_rocof_window_hz_s = sim.rocof_window_hz_s;
@@ -448,11 +449,12 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
         if (std::abs(r.sim_qss_hz - kNomHz) > lim.qss_max_deviation_hz + kEps) ++v.qss;
         if (std::abs(r.sim_nadir_hz - r.f_start_hz) > lim.nadir_max_deviation_hz + kEps) ++v.nadir;
       }
-      if (r.soc < spec.soc_min - kEps) ++v.soc;
+      if (r.soc < spec.soc_min - kEps || r.soc > 1.0 + kEps) ++v.soc;
       // Carried to the next interval.
       c.f_hz = sim.f_end_hz;
       c.p_m_kw = sim.final_state.p_m_kw.size() > j ? sim.final_state.p_m_kw[j] : gs.p_end_kw;
       c.p_end_kw = gs.p_end_kw;
+      c.f_shift_hz = r.f_shift_hz;
       c.phase_deg = run.tg ? 0.0 : wrapDeg(run.phase_deg + sim.phase_advance_deg);
       c.group = group;
       c.tg_tied = run.tg;

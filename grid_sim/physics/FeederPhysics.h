@@ -59,6 +59,9 @@ struct GfmPhysics {
   double soc = 0;
   double delivered_kwh = 0; // simulated, over the interval (> 0 discharging)
   double dp_kw = 0;
+  // Change of f_shift_hz at the interval start: a reference step, which the load-step
+  // predictions do not cover (sim and pred then differ by its response).
+  double shift_step_hz = 0;
   double sim_nadir_hz = 60;       // extreme frequency in the step's direction
   double sim_rocof_hz_s = 0;      // instantaneous, signed largest magnitude
   double sim_rocof_window_hz_s = 0;  // relay-style, 100 ms window
@@ -85,7 +88,7 @@ struct ViolationCounts {
   int rocof = 0;       // |instantaneous RoCoF| beyond rocof_hz_per_s
   int qss = 0;         // |f_end - 60| beyond qss_max_deviation_hz
   int nadir = 0;       // |nadir - f_start| beyond nadir_max_deviation_hz
-  int soc = 0;         // GFM state of charge below soc_min
+  int soc = 0;         // GFM state of charge below soc_min or above 1 (cannot absorb)
   int total() const { return voltage + gfm_rating + frequency + rocof + qss + nadir + soc; }
   ViolationCounts& operator+=(const ViolationCounts& o);
 };
@@ -137,6 +140,7 @@ class FeederPhysics {
     double p_end_kw = 0;
     double phase_deg = 0;
     double energy_kwh = 0;
+    double f_shift_hz = 0;
     int group = -1;  // lowest GFM index of its island last interval (-1: not yet run)
     bool tg_tied = false;
   };

@@ -163,6 +163,8 @@ TEST_F(physics_FeederPhysics, SswRefusedAtHalfHertzAndClosesWithinLimits) {
   // Frequency reference shifts put the islands 0.5 Hz apart.
   const auto& r1 = step(phys, topo, {}, {0.25, -0.25});
   ASSERT_NEAR(r1.gfms[0].f_hz - r1.gfms[1].f_hz, 0.5, 1e-6);
+  EXPECT_EQ(r1.gfms[0].shift_step_hz, 0.25);  // a reference step, not a load step
+  EXPECT_EQ(r1.gfms[1].shift_step_hz, -0.25);
   const std::string why = closeWith(topo, phys, "S7");
   EXPECT_NE(why.find("frequency difference"), std::string::npos) << why;
   EXPECT_NE(why.find("0.500"), std::string::npos) << why;
