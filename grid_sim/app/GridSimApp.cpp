@@ -303,7 +303,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
       ms.house_id(h.id);
       ms.step(k);
       ms.energized(topology.houseServed(h.id));
-      ms.voltage_pu(ms.energized() ? 1.0 : 0.0);
+      // The smart meter's voltage from the last AC solution (1.0 before its bus has one).
+      ms.voltage_pu(ms.energized() ? physics.voltagePu(h.bus, h.phases.empty() ? 1 : h.phases.front()).value_or(1.0) : 0.0);
       status_out.write(ms);
       rec.status[h.id] = ms;
     }

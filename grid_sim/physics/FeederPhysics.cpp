@@ -76,6 +76,12 @@ FeederPhysics FeederPhysics::fromScenario(const scenario::Scenario& s, PhysicsOp
   return FeederPhysics(s, feeder::loadDss(s.feeder_file), options);
 }
 
+std::optional<double> FeederPhysics::voltagePu(const std::string& bus, int phase) const {
+  auto it = last_v_.find({feeder::toLower(bus), phase});
+  if (it == last_v_.end()) return std::nullopt;
+  return it->second.first;
+}
+
 // ---------------------------------------------------------------------------------------
 // Synchronism check
 

@@ -23,6 +23,7 @@
 // Results of the interval are plain data (StepPhysics); a power flow that does not
 // converge is counted and reported with its reason, and the step carries no voltages.
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -129,6 +130,8 @@ class FeederPhysics {
   int acFailures() const { return ac_failures_; }
   // Stored energy by GFM index (initially soc_initial * e_max_kwh).
   double energyKwh(int gfm) const { return gfm_[gfm].energy_kwh; }
+  // |V| at (bus, phase) in the last AC solution; nullopt when not energized there.
+  std::optional<double> voltagePu(const std::string& bus, int phase) const;
   // The island frequency a GFM is at now (end of the last interval).
   double frequencyHz(int gfm) const { return gfm_[gfm].f_hz; }
 

@@ -103,6 +103,9 @@ TEST_F(physics_FeederPhysics, LightlyLoadedIslandVoltagesInBand) {
   EXPECT_EQ(r.violations.voltage, 0);
   EXPECT_EQ(r.violations.total(), 0);
   EXPECT_LT(r.v_min_pu, 1.0);  // the load pulls voltages below the GFM's 1.0 pu
+  ASSERT_TRUE(phys.voltagePu("38", 2).has_value());
+  EXPECT_LT(*phys.voltagePu("38", 2), 1.0);
+  EXPECT_FALSE(phys.voltagePu("59", 2).has_value());  // B6 is dead
   EXPECT_GT(r.loss_kw, 0.0);
 }
 
