@@ -1,5 +1,6 @@
 // utility_controller: the utility's black-start controller.
 //   utility_controller run --scenario S [--controller greedy|mpc] [--domain D] [--out DIR]
+//   utility_controller plan --snapshot FILE --out PLAN.json   (one MPC step offline)
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -11,6 +12,8 @@
 #include "gei_agent/house/DayProfiles.h"
 #include "utility_controller/app/ControllerApp.h"
 #include "utility_controller/greedy/GreedyPolicy.h"
+#include "utility_controller/milp/PlanCommand.h"
+#include "utility_controller/mpc/MpcPolicy.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"utility_controller: black-start MPC (or the greedy baseline) of the utility"};
@@ -21,21 +24,32 @@ int main(int argc, char** argv) {
   gei::runtime::addNodeOptions(*run, node);
   run->add_option("--controller", controller, "greedy or mpc (default: the scenario's)")
       ->check(CLI::IsMember({"greedy", "mpc"}));
+  gei::mpc::MpcOptions mpc_options;
+  mpc_options.time_limit_s = -1;  // unset: the scenario's
+  mpc_options.rel_gap = -1;
+  bool write_snapshots = false;
+  run->add_option("--mpc-time-limit", mpc_options.time_limit_s, "CBC time limit per step, s (incumbent kept)")
+      ->check(CLI::Range(0.1, 3600.0));
+  run->add_option("--mpc-gap", mpc_options.rel_gap, "CBC relative gap")->check(CLI::Range(0.0, 1.0));
+  run->add_flag("--snapshots", write_snapshots, "write each step's MILP input to OUT/snapshots/ (for `plan`)");
+  int plan_exit_code = gei::kExitOk;
+  gei::milp::addPlanCommand(app, plan_exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? gei::kExitOk : gei::kExitBadInput;
   }
-  if (!run->parsed()) return gei::kExitOk;
+  if (!run->parsed()) return plan_exit_code;
   const auto& stop = gei::runtime::installStopHandler();
   gei::runtime::resolveDefaults(node);
   auto log = gei::runtime::makeLogger("utility", node.out_dir.empty() ? "" : node.out_dir + "/logs/utility.log");
   try {
     auto scenario = gei::scenario::loadScenario(node.scenario_file);
+    if (mpc_options.time_limit_s <= 0) mpc_options.time_limit_s = scenario.mpc.time_limit_s;
+    if (mpc_options.rel_gap < 0) mpc_options.rel_gap = scenario.mpc.rel_gap;
+    mpc_options.threads = scenario.mpc.threads;
     if (controller.empty())
       controller = scenario.controller == gei::scenario::ControllerKind::kMpc ? "mpc" : "greedy";
-    if (controller == "mpc")
-      throw gei::InputError("--controller mpc: the MPC is not wired into this build yet; use greedy");
     // The utility forecasts its own PVs from the scenario day's irradiance (STC 1000 W/m2).
     auto profiles = gei::house::loadDayProfiles(scenario.profiles_dir);
     gei::controller::PvForecaster pv_forecast = [scenario, profiles](gei::SimSeconds t) {
@@ -47,11 +61,17 @@ int main(int argc, char** argv) {
         }
       return out;
     };
-    gei::controller::Policy policy = [&scenario](const gei::state::GridSnapshot& g,
-                                                 const std::map<int, gei::state::FlexRange>& r,
-                                                 const gei::controller::PvForecast& pv) {
-      return gei::greedy::planGreedy(scenario, g, r, pv);
-    };
+    gei::controller::Policy policy;
+    std::unique_ptr<gei::mpc::MpcPolicy> mpc;
+    if (controller == "mpc") {
+      mpc_options.snapshot_dir = node.out_dir.empty() || !write_snapshots ? "" : node.out_dir + "/snapshots";
+      mpc = std::make_unique<gei::mpc::MpcPolicy>(scenario, mpc_options, log);
+      policy = [&mpc](const gei::state::GridSnapshot& g, const std::map<int, gei::state::FlexRange>& r,
+                      const gei::controller::PvForecast& pv) { return mpc->plan(g, r, pv); };
+    } else {
+      policy = [&scenario](const gei::state::GridSnapshot& g, const std::map<int, gei::state::FlexRange>& r,
+                           const gei::controller::PvForecast& pv) { return gei::greedy::planGreedy(scenario, g, r, pv); };
+    }
     gei::controller::ControllerApp app_(node, scenario, controller, policy, pv_forecast, log);
     return app_.run(stop);
   } catch (const gei::InputError& e) {

@@ -78,6 +78,13 @@ struct SynchronismLimits {
   double angle_deg = 20;
 };
 
+// The black-start MPC's solver settings (utility_controller --mpc-* options override).
+struct MpcSpec {
+  double time_limit_s = 45;  // per step; the incumbent is kept when it is reached
+  double rel_gap = 0.005;
+  int threads = 2;
+};
+
 struct RuntimeSpec {
   double startup_deadline_s = 90;
   double phase_deadline_s = 60;
@@ -106,6 +113,7 @@ struct Scenario {
   std::vector<BlockSpec> blocks;
   std::vector<HouseSpec> houses;
   RuntimeSpec runtime;
+  MpcSpec mpc;
 
   int steps() const { return static_cast<int>((end_s - start_s) / dt_s); }
   SimSeconds stepTime(int k) const { return start_s + SimSeconds{k} * dt_s; }

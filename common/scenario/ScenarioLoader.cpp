@@ -131,7 +131,7 @@ Scenario loadScenario(const std::string& path) {
   Fields top(path, root, "scenario");
   top.onlyKeys({"name", "seed", "start", "end", "dt_s", "horizon", "gei_penetration_pct",
                 "controller", "feeder", "profiles_dir", "transmission_grid", "limits",
-                "synchronism", "gfms", "pvs", "switches", "blocks", "houses", "runtime"});
+                "synchronism", "gfms", "pvs", "switches", "blocks", "houses", "runtime", "mpc"});
   s.name = top.get<std::string>("name");
   s.seed = top.get<std::uint64_t>("seed");
   s.start_s = parseClock(top.get<std::string>("start"), path + ": scenario.start");
@@ -235,6 +235,16 @@ Scenario loadScenario(const std::string& path) {
     s.runtime.plan_deadline_s = r.number("plan_deadline_s", 0.5, 3600, s.runtime.plan_deadline_s);
     s.runtime.pacing_s = r.number("pacing_s", 0, 3600, s.runtime.pacing_s);
   }
+
+  if (top.has("mpc")) {
+    auto m = top.map("mpc");
+    m.onlyKeys({"time_limit_s", "rel_gap", "threads"});
+    s.mpc.time_limit_s = m.number("time_limit_s", 0.1, 3600, s.mpc.time_limit_s);
+    s.mpc.rel_gap = m.number("rel_gap", 0, 1, s.mpc.rel_gap);
+    s.mpc.threads = static_cast<int>(m.number("threads", 1, 64, s.mpc.threads));
+  }
+  if (s.controller == ControllerKind::kMpc && s.runtime.plan_deadline_s < s.mpc.time_limit_s + 5)
+    top.fail(top.path("runtime"), "expected runtime.plan_deadline_s at least mpc.time_limit_s + 5 s");
 
   // Derived block indices.
   for (auto& w : s.switches) {

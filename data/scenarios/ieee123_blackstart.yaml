@@ -198,6 +198,11 @@ houses:     # one house per load bus of the IEEE 123 feeder; id = bus number
   - {id: 113, bus: "113", phases: [1]}
   - {id: 114, bus: "114", phases: [1]}
 
+mpc:                      # the black-start MPC's solver (CBC)
+  time_limit_s: 45         # per step; the incumbent is kept when it is reached
+  rel_gap: 0.005
+  threads: 2
+
 runtime:
   startup_deadline_s: 90   # all participants ready
   phase_deadline_s: 60     # ranges and operation (house solves)

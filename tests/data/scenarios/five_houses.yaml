@@ -120,8 +120,13 @@ houses:
   - {id: 90, bus: "90", phases: [2]}
   - {id: 99, bus: "99", phases: [2]}
 
+mpc:                      # the black-start MPC's solver (CBC)
+  time_limit_s: 8         # per step; the incumbent is kept when it is reached
+  rel_gap: 0.005
+  threads: 2
+
 runtime:
   startup_deadline_s: 15   # all participants ready
   phase_deadline_s: 10     # ranges and operation (house solves)
-  plan_deadline_s: 20     # the utility's plan (MPC time limit plus margin)
+  plan_deadline_s: 60      # the utility's plan (MPC time limit plus its LP work)
   pacing_s: 0              # wall seconds per step for live demos (0 = as fast as possible)

@@ -1,0 +1,197 @@
+#include "utility_controller/mpc/MpcPolicy.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+
+#include "common/core/Error.h"
+#include "common/feeder/BusBlocks.h"
+#include "common/feeder/DssParser.h"
+#include "common/scenario/ScenarioLoader.h"
+#include "grid_sim/dynamics/VsgAlgebra.h"
+#include "utility_controller/lindist/LinDistModel.h"
+#include "utility_controller/milp/BlackStartJson.h"
+#include "utility_controller/milp/BlackStartPlanner.h"
+#include "utility_controller/milp/FeederNetwork.h"
+
+namespace gei::mpc {
+
+namespace {
+std::string lower(std::string v) {
+  std::transform(v.begin(), v.end(), v.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return v;
+}
+milp::PhaseSet phasesOf(const std::vector<int>& phases) {
+  milp::PhaseSet p{};
+  for (int ph : phases) p[ph - 1] = true;
+  return p;
+}
+}  // namespace
+
+MpcPolicy::MpcPolicy(const scenario::Scenario& s, MpcOptions options, std::shared_ptr<spdlog::logger> log)
+    : s_(s), options_(std::move(options)), log_(std::move(log)) {
+  const auto feeder = feeder::loadDss(s.feeder_file);
+  const auto ld = lindist::buildLinDistModel(feeder);
+  milp::FeederRoles roles;
+  std::vector<std::string> names;
+  for (const auto& w : s.switches) {
+    roles.switches.emplace_back(lower(w.name),
+                                w.type == scenario::SwitchType::kSsw ? milp::SwitchKind::Ssw : milp::SwitchKind::Esw);
+    names.push_back(lower(w.name));
+  }
+  for (const auto& g : s.gfms) roles.gfm_buses.push_back(g.bus);
+  roles.tg_bus = "sourcebus";  // the TG's source bus in the project's feeder (data/ieee123/README.md)
+  auto blocks = feeder::computeBusBlocks(feeder, names);
+  std::vector<std::pair<std::string, std::vector<std::string>>> labels;
+  for (const auto& b : s.blocks) labels.emplace_back(b.name, b.buses);
+  feeder::labelBlocks(feeder, blocks, labels);
+  network_ = milp::networkFromLinDist(ld, blocks, roles);
+  for (const auto& w : s.switches) {
+    int idx = -1;
+    for (size_t i = 0; i < network_.switches.size(); ++i)
+      if (lower(network_.switches[i].name) == lower(w.name)) idx = static_cast<int>(i);
+    if (idx < 0) throw InputError(s.feeder_file + ": switch " + w.name + " of the scenario is not in the feeder");
+    switch_of_scenario_.push_back(idx);
+  }
+  for (const auto& b : s.blocks) {
+    int idx = -1;
+    for (size_t i = 0; i < network_.blocks.size(); ++i)
+      if (network_.blocks[i].name == b.name) idx = static_cast<int>(i);
+    if (idx < 0) throw InputError(s.feeder_file + ": block " + b.name + " of the scenario is not in the feeder");
+    block_of_scenario_.push_back(idx);
+  }
+  for (const auto& g : s.gfms) {
+    dynamics::VsgParams p;
+    p.s_rated_kva = g.s_rated_kva;
+    p.inertia_h_s = g.inertia_h_s;
+    p.damping_pu = g.damping_pu;
+    p.droop_pu = g.droop_pu;
+    p.governor_tau_s = g.governor_tau_s;
+    gamma_.push_back(dynamics::nadirFactorGamma(p));
+  }
+  if (!options_.snapshot_dir.empty()) std::filesystem::create_directories(options_.snapshot_dir);
+}
+
+milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
+                                           const std::map<int, state::FlexRange>& ranges,
+                                           const std::vector<std::vector<double>>& pv) const {
+  milp::BlackStartInput in;
+  in.horizon.n = s_.horizon;
+  in.horizon.dt_s = s_.dt_s;
+  in.horizon.t0_s = grid.time_s;
+  in.network = network_;
+  for (size_t i = 0; i < s_.switches.size(); ++i)
+    in.network.switches[switch_of_scenario_[i]].closed_now = grid.switch_closed[i];
+  for (size_t b = 0; b < s_.blocks.size(); ++b) {
+    auto& nb = in.network.blocks[block_of_scenario_[b]];
+    nb.energized_now = grid.block_energized[b];
+    nb.island_now = grid.block_island[b];
+  }
+  auto busIndex = [&](const std::string& name) {
+    for (size_t i = 0; i < in.network.buses.size(); ++i)
+      if (lower(in.network.buses[i].name) == lower(name)) return static_cast<int>(i);
+    throw InputError(s_.feeder_file + ": bus '" + name + "' of the scenario is not in the feeder");
+  };
+  for (size_t g = 0; g < s_.gfms.size(); ++g) {
+    const auto& spec = s_.gfms[g];
+    milp::Gfm m;
+    m.name = spec.name;
+    m.bus = busIndex(spec.bus);
+    m.s_rated_kva = spec.s_rated_kva;
+    m.e_max_kwh = spec.e_max_kwh;
+    m.e_now_kwh = g < grid.gfms.size() && grid.gfms[g].energy_kwh > 0 ? grid.gfms[g].energy_kwh
+                                                                       : spec.soc_initial * spec.e_max_kwh;
+    m.h_s = spec.inertia_h_s;
+    m.damping_pu = spec.damping_pu;
+    m.droop_pu = spec.droop_pu;
+    m.gamma = gamma_[g];
+    m.v_ref_pu = spec.v_ref_pu;
+    m.rocof_max_hz_per_s = s_.limits.rocof_hz_per_s;
+    m.nadir_max_dev_hz = s_.limits.nadir_max_deviation_hz;
+    m.qss_max_dev_hz = s_.limits.qss_max_deviation_hz;
+    m.syn_min_hz = -s_.limits.qss_max_deviation_hz;
+    m.syn_max_hz = s_.limits.qss_max_deviation_hz;
+    m.p_now_kw = g < grid.gfms.size() ? grid.gfms[g].p_kw : 0.0;
+    m.f_now_hz = g < grid.gfms.size() ? grid.gfms[g].f_hz : 60.0;
+    in.gfms.push_back(m);
+  }
+  for (size_t i = 0; i < s_.pvs.size(); ++i) {
+    milp::Pv p;
+    p.name = s_.pvs[i].name;
+    p.bus = busIndex(s_.pvs[i].bus);
+    p.phases = in.network.buses[p.bus].phases;
+    p.forecast_kw = pv[i];
+    in.pvs.push_back(p);
+  }
+  for (const auto& h : s_.houses) {
+    auto it = ranges.find(h.id);
+    if (it == ranges.end()) continue;  // no valid range: the house is not planned for
+    milp::House m;
+    m.id = std::to_string(h.id);
+    m.bus = busIndex(h.bus);
+    m.phases = phasesOf(h.phases);
+    m.has_gei = scenario::hasGei(s_, h.id);
+    if (m.has_gei) {
+      m.lower_kw = it->second.lower_kw;
+      m.upper_kw = it->second.upper_kw;
+    } else {
+      m.forecast_kw = it->second.lower_kw;  // a passive house's range is [forecast, forecast]
+    }
+    m.kvar_per_kw = 0.329;  // tan(acos(0.95)): the houses' declared power factor
+    m.picked_up_now = std::binary_search(grid.served_houses.begin(), grid.served_houses.end(), h.id);
+    in.houses.push_back(m);
+  }
+  in.tg.bus = busIndex("sourcebus");
+  in.tg.s_rated_kva = s_.tg.s_rated_kva;
+  for (int j = 0; j < s_.horizon; ++j) in.tg.available.push_back(grid.time_s + SimSeconds{j} * s_.dt_s >= s_.tg.returns_at_s);
+  in.options.time_limit_s = options_.time_limit_s;
+  in.options.rel_gap = options_.rel_gap;
+  in.options.threads = options_.threads;
+  return in;
+}
+
+state::PlanDecision MpcPolicy::plan(const state::GridSnapshot& grid, const std::map<int, state::FlexRange>& ranges,
+                                    const std::vector<std::vector<double>>& pv) {
+  const auto in = buildInput(grid, ranges, pv);
+  if (!options_.snapshot_dir.empty()) {
+    milp::writeSnapshot(options_.snapshot_dir + "/step_" + std::to_string(grid.step) + ".json", in);
+  }
+  const auto result = milp::planStep(in, previous_ ? &*previous_ : nullptr);
+  for (const auto& line : result.log) log_->info("step {} mpc: {}", grid.step, line);
+  MpcStepStats st;
+  st.step = grid.step;
+  st.solve_s = result.outcome.time_s;
+  st.gap = result.outcome.gap;
+  st.status = result.plan.status;
+  st.fallback = result.plan.source == milp::PlanSource::Fallback;
+  st.rows = result.outcome.rows;
+  st.columns = result.outcome.columns;
+  st.binaries = result.outcome.integers;
+  stats_.push_back(st);
+  previous_ = result.plan;
+
+  const auto first = result.plan.firstStep();
+  state::PlanDecision d;
+  d.fallback = st.fallback;
+  d.gap = st.gap;
+  d.objective = result.plan.objective;
+  for (size_t i = 0; i < s_.switches.size(); ++i) {
+    const auto& name = network_.switches[switch_of_scenario_[i]].name;
+    for (const auto& [sw, closed] : first.switch_closed)
+      if (sw == name && closed && !grid.switch_closed[i]) d.close_switches.push_back(s_.switches[i].name);
+  }
+  for (const auto& g : first.gfms) d.gfms.push_back({g.name, 1.0, g.shift_hz, g.p_kw});
+  for (size_t g = 0; g < d.gfms.size() && g < s_.gfms.size(); ++g) d.gfms[g].v_ref_pu = s_.gfms[g].v_ref_pu;
+  for (const auto& [name, kw] : first.pv_kw) d.pv_max_kw[name] = kw;
+  for (const auto& h : first.houses) {
+    if (!h.picked_up) continue;
+    const int id = std::stoi(h.id);
+    d.served_houses.push_back(id);
+    d.dispatch_kw[id] = h.p_ref_kw;
+  }
+  std::sort(d.served_houses.begin(), d.served_houses.end());
+  return d;
+}
+
+}  // namespace gei::mpc

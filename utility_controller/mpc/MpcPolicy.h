@@ -1,0 +1,59 @@
+#pragma once
+// The black-start MPC as a controller policy: each step it turns the scenario, the grid
+// state and the houses' ranges into a BlackStartInput, solves it (gei_milp, CBC,
+// warm-started from the previous plan), and returns the plan's first step. Snapshots of
+// every step's input can be written for the offline `plan` command.
+#include <spdlog/logger.h>
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "common/scenario/Scenario.h"
+#include "common/state/GridSnapshot.h"
+#include "utility_controller/milp/BlackStartInput.h"
+#include "utility_controller/milp/BlackStartPlan.h"
+
+namespace gei::mpc {
+
+struct MpcOptions {
+  double time_limit_s = 45.0;
+  double rel_gap = 0.005;
+  int threads = 2;
+  std::string snapshot_dir;  // empty: no snapshots
+};
+
+// What the solver did at one step, for the controller's log and the run summary.
+struct MpcStepStats {
+  int step = 0;
+  double solve_s = 0;
+  double gap = 0;
+  std::string status;
+  bool fallback = false;
+  int rows = 0, columns = 0, binaries = 0;
+};
+
+class MpcPolicy {
+ public:
+  MpcPolicy(const scenario::Scenario& s, MpcOptions options, std::shared_ptr<spdlog::logger> log);
+  state::PlanDecision plan(const state::GridSnapshot& grid, const std::map<int, state::FlexRange>& ranges,
+                           const std::vector<std::vector<double>>& pv_forecast_kw);
+  // The MILP input for a step (also what a snapshot holds).
+  milp::BlackStartInput buildInput(const state::GridSnapshot& grid, const std::map<int, state::FlexRange>& ranges,
+                                   const std::vector<std::vector<double>>& pv_forecast_kw) const;
+  const std::vector<MpcStepStats>& stats() const { return stats_; }
+
+ private:
+  const scenario::Scenario& s_;
+  MpcOptions options_;
+  std::shared_ptr<spdlog::logger> log_;
+  milp::Network network_;             // the feeder, built once
+  std::vector<int> switch_of_scenario_;  // scenario switch index -> network switch index
+  std::vector<int> block_of_scenario_;   // scenario block index -> network block index
+  std::vector<double> gamma_;            // nadir factor of each GFM (its VSG model)
+  std::optional<milp::BlackStartPlan> previous_;
+  std::vector<MpcStepStats> stats_;
+};
+
+}  // namespace gei::mpc
