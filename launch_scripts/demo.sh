@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The demo: set-up if needed, then the default scenario (modified IEEE 123, 85 houses,
-# 09:00-13:00, TG back at 11:45) with one process per house, and a short summary.
+# 09:00-13:00, TG back at 11:45) with one process per house, then the report
+# (report.html with every figure) and a short summary.
 #   launch_scripts/demo.sh [--out DIR] [--scenario FILE] [run_scenario.sh options...]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -19,8 +20,15 @@ done
 mkdir -p "$out"
 echo "demo: running $(basename "$scenario") into $out"
 rc=0
-"$root/launch_scripts/run_scenario.sh" "$scenario" --out "$out" "${extra[@]}" || rc=$?
+# Progress on the terminal (step k of K, elapsed, estimated remaining) while the run goes;
+# run_scenario.sh stays in the foreground so that Ctrl-C reaches it.
+/usr/bin/python3 "$root/launch_scripts/progress.py" "$out" & prog=$!
+"$root/launch_scripts/run_scenario.sh" "$scenario" --out "$out" ${extra[@]+"${extra[@]}"} || rc=$?
+kill "$prog" 2>/dev/null || true
+wait "$prog" 2>/dev/null || true
 if [[ -f "$out/summary.json" ]]; then
+  /usr/bin/python3 "$root/launch_scripts/make_report.py" "$out" > "$out/make_report.out" 2>&1 ||
+    echo "demo: the report failed; see $out/make_report.out"
   /usr/bin/python3 "$root/launch_scripts/print_summary.py" "$out"
 fi
 echo "demo: results in $out"
