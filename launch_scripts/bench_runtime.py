@@ -89,7 +89,7 @@ def run(scenario, domain, watch_idle=False):
 
 def main():
     print("bench_runtime: default scenario, 85 passive houses, greedy baseline (coordination only)")
-    sc = variant([("gei_penetration_pct: 100", "gei_penetration_pct: 0")])
+    sc = variant([("gei_penetration_pct: 100", "gei_penetration_pct: 0"), ("controller: mpc ", "controller: greedy ")])
     rc, wall, s, rss_kb, n, _, out = run(sc, 150)
     if rc != 0 or s is None:
         print(f"run failed (exit code {rc}); logs in {out}/logs")
@@ -103,7 +103,8 @@ def main():
     print(f"  whole run: {wall:.1f} s wall ({steps} steps; grid_sim says {s['wall_s']:.1f} s)")
     print(f"  summed peak RSS of all processes: {rss_kb / 1024 / 1024:.2f} GiB")
     print("bench_runtime: idle CPU between steps (pacing 6 s per step, 4 steps)")
-    sc = variant([("gei_penetration_pct: 100", "gei_penetration_pct: 0"), ('end: "13:00"', 'end: "10:00"'),
+    sc = variant([("gei_penetration_pct: 100", "gei_penetration_pct: 0"), ("controller: mpc ", "controller: greedy "),
+                  ('end: "13:00"', 'end: "10:00"'),
                   ("pacing_s: 0 ", "pacing_s: 6 ")])
     rc, wall, s, _, n, idle, out = run(sc, 151, watch_idle=True)
     if idle is not None:

@@ -8,7 +8,7 @@ end: "13:00"
 dt_s: 900            # 15-minute steps (paper)
 horizon: 12          # 3-hour prediction horizon (paper)
 gei_penetration_pct: 100   # share of houses with GEI, drawn with the seed
-controller: greedy   # greedy (baseline) or mpc
+controller: mpc      # mpc (the paper's black-start MPC) or greedy (the baseline)
 feeder: ../ieee123/ieee123_blackstart.dss   # relative to this file
 profiles_dir: ..     # the data/ folder: weather/ and profiles/ below it
 
