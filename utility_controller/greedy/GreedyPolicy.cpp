@@ -9,18 +9,22 @@ using scenario::SwitchType;
 
 namespace {
 
-// Net kW a block would draw in interval 1 if all its houses were served at their
-// lower bounds, less its PVs.
-double blockNetLoadKw(const scenario::Scenario& s, int b, const std::map<int, state::FlexRange>& ranges,
-                      const PvForecast& pv) {
+// The baseline's dispatch: the point of the range nearest to zero net power (a house
+// that can carry itself is asked to; one that cannot draws as little as it can).
+std::vector<double> baselineDispatch(const state::FlexRange& r) {
+  std::vector<double> p(r.lower_kw.size());
+  for (size_t j = 0; j < p.size(); ++j) p[j] = std::clamp(0.0, r.lower_kw[j], r.upper_kw[j]);
+  return p;
+}
+
+// Net kW a block's houses would draw in interval 1 at the baseline's dispatch.
+double blockHouseLoadKw(const scenario::Scenario& s, int b, const std::map<int, state::FlexRange>& ranges) {
   double kw = 0;
   for (const auto& h : s.houses) {
     if (h.block != b) continue;
     auto it = ranges.find(h.id);
-    if (it != ranges.end() && !it->second.lower_kw.empty()) kw += it->second.lower_kw[0];
+    if (it != ranges.end() && !it->second.lower_kw.empty()) kw += baselineDispatch(it->second)[0];
   }
-  for (size_t i = 0; i < s.pvs.size(); ++i)
-    if (s.pvs[i].block == b && !pv[i].empty()) kw -= pv[i][0];
   return kw;
 }
 
@@ -42,8 +46,9 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
   }
   if (grid.tg_connected && island[s.tg.block] >= 0)
     capacity_kw[island[s.tg.block]] += s.tg.s_rated_kva * options.capacity_margin;
+  // PVs are curtailed to the houses' load (below), so they only relieve the GFMs.
   for (int b = 0; b < nb; ++b)
-    if (energized[b]) load_kw[island[b]] += blockNetLoadKw(s, b, ranges, pv);
+    if (energized[b]) load_kw[island[b]] += std::max(0.0, blockHouseLoadKw(s, b, ranges));
 
   // Expand each island by ESWs from blocks energized at the start of the step
   // (ESW_1 looks at the previous step's states), in switch order.
@@ -56,7 +61,7 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
     if (energized_at_start[w.block_b] && !energized[w.block_a]) from = w.block_b, to = w.block_a;
     if (from < 0 || to == s.tg.block) continue;
     const int isl = island[from];
-    const double extra = blockNetLoadKw(s, to, ranges, pv);
+    const double extra = std::max(0.0, blockHouseLoadKw(s, to, ranges));
     if (load_kw[isl] + extra > capacity_kw[isl]) continue;
     load_kw[isl] += extra;
     energized[to] = true;
@@ -104,17 +109,30 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
     for (size_t g = 0; g < s.gfms.size(); ++g) plan.gfms[g].f_shift_hz = target_hz - droopHz(g);
   }
 
-  // Serve every house in an energized block: GEI houses at their lower trajectory,
-  // passive houses at their (degenerate) forecast.
+  // Serve every house in an energized block at the baseline dispatch (a passive house's
+  // range is its forecast).
+  std::map<int, double> island_house_kw;
   for (const auto& h : s.houses) {
     if (!energized[h.block]) continue;
     plan.served_houses.push_back(h.id);
     auto it = ranges.find(h.id);
-    if (it != ranges.end()) plan.dispatch_kw[h.id] = it->second.lower_kw;
+    if (it == ranges.end()) continue;
+    plan.dispatch_kw[h.id] = baselineDispatch(it->second);
+    island_house_kw[island[h.block]] += plan.dispatch_kw[h.id][0];
   }
   std::sort(plan.served_houses.begin(), plan.served_houses.end());
+  // PVs share the island's house load in proportion to their forecast, so that the GFMs
+  // are never made to absorb a surplus (they would overfrequency and overcharge).
+  std::map<int, double> island_pv_kw;
   for (size_t i = 0; i < s.pvs.size(); ++i)
-    plan.pv_max_kw[s.pvs[i].name] = s.pvs[i].p_rated_kw;
+    if (energized[s.pvs[i].block] && !pv[i].empty()) island_pv_kw[island[s.pvs[i].block]] += pv[i][0];
+  for (size_t i = 0; i < s.pvs.size(); ++i) {
+    const int isl = energized[s.pvs[i].block] ? island[s.pvs[i].block] : -1;
+    double cap = 0;
+    if (isl >= 0 && !pv[i].empty() && island_pv_kw[isl] > 0)
+      cap = pv[i][0] * std::clamp(std::max(0.0, island_house_kw[isl]) / island_pv_kw[isl], 0.0, 1.0);
+    plan.pv_max_kw[s.pvs[i].name] = cap;
+  }
   return plan;
 }
 

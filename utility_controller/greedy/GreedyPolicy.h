@@ -2,9 +2,10 @@
 // The greedy baseline the MPC must beat. From the GFM blocks outward, it closes the ESW
 // to the next unenergized neighbouring block while the island's forecast net load stays
 // within its sources' capacity; it merges islands through an SSW once both sides are
-// energized, and resynchronizes with the TG once it is back. Every GEI house it serves
-// is dispatched at the lower edge of its range (the least load it can offer), every
-// passive house at its forecast. It knows nothing of frequency dynamics: it shifts each
+// energized, and resynchronizes with the TG once it is back. Every house in an energized
+// block is served: a passive house at its forecast, a GEI house at the point of its
+// range nearest to zero net power; PVs are curtailed to the houses' load so that the
+// GFMs never absorb a surplus. It knows nothing of frequency dynamics: it shifts each
 // GFM's frequency reference only to bring islands together before an SSW closes.
 #include <map>
 #include <vector>
