@@ -26,7 +26,6 @@ int main(int argc, char** argv) {
   gei::house::addFlexCommand(app, flex_exit_code);
   gei::runtime::addNodeOptions(*run, node);
   run->add_option("--house", house_id, "house id (scenario houses[].id)")->required();
-  int exit_code = gei::kExitOk;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -38,7 +37,7 @@ int main(int argc, char** argv) {
   gei::runtime::resolveDefaults(node);
   const std::string name = "house_" + std::to_string(house_id);
   auto log = gei::runtime::makeLogger(name, node.out_dir.empty() ? "" : node.out_dir + "/logs/" + name + ".log");
-  try {
+  return gei::runtime::runLogged(*log, [&]() -> int {
     auto scenario = gei::scenario::loadScenario(node.scenario_file);
     if (scenario.house(house_id) == nullptr) {
       throw gei::InputError(node.scenario_file + ": --house " + std::to_string(house_id) +
@@ -62,11 +61,5 @@ int main(int argc, char** argv) {
               gei ? "GEI" : "passive", scenario.name);
     gei::agent::AgentApp agent(node, std::move(scenario), house_id, std::move(house), log);
     return agent.run(stop);
-  } catch (const gei::InputError& e) {
-    log->error("{}", e.what());
-    return gei::kExitBadInput;
-  } catch (const std::exception& e) {
-    log->error("{}", e.what());
-    return gei::kExitRuntimeError;
-  }
+  });
 }

@@ -49,15 +49,9 @@ int main(int argc, char** argv) {
   const auto& stop = gei::runtime::installStopHandler();
   gei::runtime::resolveDefaults(node);
   auto log = gei::runtime::makeLogger("grid_sim", node.out_dir.empty() ? "" : node.out_dir + "/logs/grid_sim.log");
-  try {
+  return gei::runtime::runLogged(*log, [&]() -> int {
     auto scenario = gei::scenario::loadScenario(node.scenario_file);
     gei::gridsim::GridSimApp sim(node, std::move(scenario), log);
     return sim.run(stop);
-  } catch (const gei::InputError& e) {
-    log->error("{}", e.what());
-    return gei::kExitBadInput;
-  } catch (const std::exception& e) {
-    log->error("{}", e.what());
-    return gei::kExitRuntimeError;
-  }
+  });
 }

@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   const auto& stop = gei::runtime::installStopHandler();
   gei::runtime::resolveDefaults(node);
   auto log = gei::runtime::makeLogger("utility", node.out_dir.empty() ? "" : node.out_dir + "/logs/utility.log");
-  try {
+  return gei::runtime::runLogged(*log, [&]() -> int {
     auto scenario = gei::scenario::loadScenario(node.scenario_file);
     if (mpc_options.time_limit_s <= 0) mpc_options.time_limit_s = scenario.mpc.time_limit_s;
     if (mpc_options.rel_gap < 0) mpc_options.rel_gap = scenario.mpc.rel_gap;
@@ -74,11 +74,5 @@ int main(int argc, char** argv) {
     }
     gei::controller::ControllerApp app_(node, scenario, controller, policy, pv_forecast, log);
     return app_.run(stop);
-  } catch (const gei::InputError& e) {
-    log->error("{}", e.what());
-    return gei::kExitBadInput;
-  } catch (const std::exception& e) {
-    log->error("{}", e.what());
-    return gei::kExitRuntimeError;
-  }
+  });
 }

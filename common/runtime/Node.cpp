@@ -8,6 +8,9 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "common/core/Error.h"
+#include "common/core/ExitCode.h"
+
 namespace gei::runtime {
 
 namespace {
@@ -37,6 +40,18 @@ std::shared_ptr<spdlog::logger> makeLogger(const std::string& name, const std::s
 std::string dataDir() {
   if (const char* env = std::getenv("GEI_DATA_DIR")) return env;
   return GEI_DEFAULT_DATA_DIR;
+}
+
+int runLogged(spdlog::logger& log, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    log.error("{}", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    log.error("{}", e.what());
+    return kExitRuntimeError;
+  }
 }
 
 void addNodeOptions(CLI::App& app, NodeOptions& o) {

@@ -4,6 +4,7 @@
 #include <spdlog/logger.h>
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -28,6 +29,10 @@ struct NodeOptions {
   std::string qos_file;  // default: <data>/dds/gei_qos.xml
   std::string out_dir;   // where logs and results go; empty = no files
 };
+
+// Runs a process body and turns its exceptions into exit codes: bad input (InputError)
+// -> 2, anything else -> 1, each logged with its message.
+int runLogged(spdlog::logger& log, const std::function<int()>& body);
 
 // Adds --scenario, --domain, --qos and --out to a (sub)command.
 void addNodeOptions(CLI::App& app, NodeOptions& options);

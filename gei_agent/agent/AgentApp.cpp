@@ -7,6 +7,7 @@
 
 #include "common/core/ExitCode.h"
 #include "common/dds/Endpoints.h"
+#include "common/dds/StepDoneWriter.h"
 #include "idl/GeiTopicsPubSubTypes.h"
 
 namespace gei::agent {
@@ -17,7 +18,6 @@ using gei::msg::FlexibilityRangePubSubType;
 using gei::msg::MeterReadingPubSubType;
 using gei::msg::MeterStatusPubSubType;
 using gei::msg::SimClockPubSubType;
-using gei::msg::StepDonePubSubType;
 
 std::string checkDispatch(const std::vector<double>& p, int horizon) {
   if (static_cast<int>(p.size()) != horizon)
@@ -40,18 +40,9 @@ int AgentApp::run(const std::atomic<bool>& stop) {
   dds::HouseReader<DispatchSignalPubSubType> dispatch_in(participant, "DispatchSignal", house_id_);
   dds::Writer<FlexibilityRangePubSubType> range_out(participant, "FlexibilityRange");
   dds::Writer<MeterReadingPubSubType> meter_out(participant, "MeterReading");
-  dds::Writer<StepDonePubSubType> done_out(participant, "StepDone");
+  dds::StepDoneWriter done_out(participant, me);
 
-  auto stepDone = [&](int step, int phase, bool ok, const std::string& note) {
-    gei::msg::StepDone d;
-    d.participant(me);
-    d.step(step);
-    d.phase(phase);
-    d.ok(ok);
-    d.note(note.substr(0, 250));
-    done_out.write(d);
-  };
-  stepDone(-1, 0, true, house_->hasGei() ? "gei" : "passive");
+  done_out.write(-1, 0, true, house_->hasGei() ? "gei" : "passive");
 
   const int horizon = scenario_.horizon;
   std::map<int, gei::msg::MeterStatus> status_by_step;
@@ -101,7 +92,7 @@ int AgentApp::run(const std::atomic<bool>& stop) {
         r.fallback(range.fallback);
         const bool ok = range_out.write(r);
         if (!ok) log_->error("step {}: FlexibilityRange rejected by the middleware", k);
-        stepDone(k, 2, ok, range.fallback ? "range fallback" : "");
+        done_out.write(k, 2, ok, range.fallback ? "range fallback" : "");
         ranges_done = k;
       }
       if (clock->phase() == 4 && operated < k && pending_step < 0) {
@@ -144,7 +135,7 @@ int AgentApp::run(const std::atomic<bool>& stop) {
       m.p_kw(meter.p_kw);
       m.q_kvar(meter.q_kvar);
       const bool ok = meter_out.write(m);
-      stepDone(k, 4, ok, note);
+      done_out.write(k, 4, ok, note);
       operated = k;
       pending_step = -1;
       status_by_step.erase(status_by_step.begin(), status_by_step.upper_bound(k));

@@ -6,6 +6,7 @@
 
 #include "common/core/ExitCode.h"
 #include "common/dds/Endpoints.h"
+#include "common/dds/StepDoneWriter.h"
 #include "idl/GeiTopicsPubSubTypes.h"
 
 namespace gei::controller {
@@ -74,17 +75,8 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
   dds::Reader<FlexibilityRangePubSubType> range_in(participant, "FlexibilityRange");
   dds::Writer<ControlPlanPubSubType> plan_out(participant, "ControlPlan");
   dds::Writer<DispatchSignalPubSubType> dispatch_out(participant, "DispatchSignal");
-  dds::Writer<StepDonePubSubType> done_out(participant, "StepDone");
-  auto stepDone = [&](int step, int phase, bool ok, const std::string& note) {
-    StepDone d;
-    d.participant(me);
-    d.step(step);
-    d.phase(phase);
-    d.ok(ok);
-    d.note(note.substr(0, 250));
-    done_out.write(d);
-  };
-  stepDone(-1, 0, true, policy_name_);
+  dds::StepDoneWriter done_out(participant, me);
+  done_out.write(-1, 0, true, policy_name_);
 
   std::map<int, GridState> grid_by_step;
   std::map<int, std::map<int, state::FlexRange>> ranges_by_step;
@@ -149,7 +141,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
     }
     if (!have_grid) {
       log_->error("step {}: no GridState; publishing no plan", k);
-      stepDone(k, 3, false, "no GridState");
+      done_out.write(k, 3, false, "no GridState");
       planned = k;
       planning_started = false;
       continue;
@@ -202,7 +194,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
     log_->info("step {} {}: {} switch commands, {} houses served, solve {:.3f} s{}", k,
                formatClock(snapshot.time_s), plan.close_switches.size(), plan.served_houses.size(),
                plan.solve_s, plan.fallback ? " (FALLBACK plan)" : "");
-    stepDone(k, 3, ok, plan.fallback ? "fallback plan" : "");
+    done_out.write(k, 3, ok, plan.fallback ? "fallback plan" : "");
     planned = k;
     planning_started = false;
     grid_by_step.erase(grid_by_step.begin(), grid_by_step.upper_bound(k));
