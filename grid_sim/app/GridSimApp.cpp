@@ -201,6 +201,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   // The plan's GFL PV set points (curtailment caps), kW; none until a plan says so.
   std::vector<double> pv_cap_kw(s.pvs.size(), std::numeric_limits<double>::infinity());
   double net_served_kwh = 0;
+  std::vector<double> plan_solve_s, plan_gap;  // the utility's solver, per step
   double phase_s[5] = {0, 0, 0, 0, 0};
   std::string policy;
   for (int k = 0; k < s.steps() && !stop.load(); ++k) {
@@ -272,6 +273,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     if (rec.plan) {
       const auto& p = *rec.plan;
       policy = p.policy();
+      plan_solve_s.push_back(p.solve_s());
+      plan_gap.push_back(p.gap());
       std::vector<std::string> closes;
       for (const auto& c : p.switches()) {
         if (c.close()) closes.push_back(c.name());
@@ -375,6 +378,17 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   }
   publishClock(s.steps(), 0);
   summary.extra()["controller"] = policy;
+  if (policy == "mpc" && !plan_solve_s.empty()) {
+    // Solver wall time is not reproducible run to run; it sits with the MPC's figures.
+    auto sorted = plan_solve_s;
+    std::sort(sorted.begin(), sorted.end());
+    const size_t n = sorted.size();
+    const double median = n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+    summary.extra()["mpc"] = {{"solves", n},
+                              {"median_s", median},
+                              {"max_s", sorted.back()},
+                              {"max_gap", *std::max_element(plan_gap.begin(), plan_gap.end())}};
+  }
   {
     auto& x = summary.extra();
     const auto& v = phys_sum.violations;
