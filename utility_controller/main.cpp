@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
       for (size_t i = 0; i < scenario.pvs.size(); ++i)
         for (int j = 0; j < scenario.horizon; ++j) {
           const double ghi = profiles.ghiWm2(t + gei::SimSeconds{j} * scenario.dt_s);
-          out[i].push_back(std::clamp(ghi / 1000.0, 0.0, 1.0) * scenario.pvs[i].p_rated_kw);
+          out[i].push_back(gei::scenario::pvAvailableKw(scenario.pvs[i], ghi));
         }
       return out;
     };

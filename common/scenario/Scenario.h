@@ -1,6 +1,7 @@
 #pragma once
 // The scenario: everything a run needs that is not private to a house. Parsed from
 // YAML into typed structs; defaults and bounds live in ScenarioLoader.cpp only.
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -47,6 +48,12 @@ struct PvSpec {
   int block = -1;  // derived
   double p_rated_kw = 0;
 };
+
+// Available power of a grid-following PV: rated power scaled by GHI / 1000 W/m2 (STC),
+// capped at rated. The utility forecasts with it and grid_sim simulates with it.
+inline double pvAvailableKw(const PvSpec& pv, double ghi_w_m2) {
+  return std::clamp(ghi_w_m2 / 1000.0, 0.0, 1.0) * pv.p_rated_kw;
+}
 
 struct HouseSpec {
   int id = 0;

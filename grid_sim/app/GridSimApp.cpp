@@ -18,7 +18,6 @@
 #include "common/io/CsvWriter.h"
 #include "grid_sim/core/Topology.h"
 #include "grid_sim/physics/FeederPhysics.h"
-#include "grid_sim/physics/PvOutput.h"
 #include "idl/GeiTopicsPubSubTypes.h"
 
 namespace gei::gridsim {
@@ -324,7 +323,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
       if (!absent.count(id)) meter[id] = {m.p_kw(), m.q_kvar()};
     std::vector<double> pv_kw;
     for (size_t i = 0; i < s.pvs.size(); ++i)
-      pv_kw.push_back(std::min(pv_cap_kw[i], physics::pvAvailableKw(s.pvs[i], profiles.ghiWm2(t_k))));
+      pv_kw.push_back(std::min(pv_cap_kw[i], scenario::pvAvailableKw(s.pvs[i], profiles.ghiWm2(t_k))));
     const auto t_phys = steady_clock::now();
     const auto& ph = physics.advance(topology, meter, pv_kw, f_shift, s.dt_s);
     physics_s += duration<double>(steady_clock::now() - t_phys).count();
