@@ -9,15 +9,17 @@
 #   --bin DIR                 where the executables are (default build/bin)
 #   --skip-house ID           fault injection: never start this house's agent
 #   --kill-house ID --kill-after S   fault injection: kill that agent S seconds after start
+#   --utility-opt OPT         pass OPT on to utility_controller run (repeatable), e.g.
+#                             --utility-opt --snapshots=DIR
 # Every process's log lands in DIR/logs. On Ctrl-C or a failure every child is stopped by
 # its PID. Exit code: 0 when every process ended well, else the first failure's code.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,15p' "$0"; }
+usage() { sed -n '2,17p' "$0"; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 scenario="$1"; shift
 out=""; controller=""; domain=$(( ($$ % 200) + 20 )); discovery=server; ds_port=""
-bin="$root/build/bin"; skip_house=""; kill_house=""; kill_after=""
+bin="$root/build/bin"; skip_house=""; kill_house=""; kill_after=""; utility_opts=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) out="$2"; shift 2 ;;
@@ -29,6 +31,7 @@ while [[ $# -gt 0 ]]; do
     --skip-house) skip_house="$2"; shift 2 ;;
     --kill-house) kill_house="$2"; shift 2 ;;
     --kill-after) kill_after="$2"; shift 2 ;;
+    --utility-opt) utility_opts+=("$2"); shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "run_scenario.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -77,7 +80,7 @@ start() {  # name, command...
 common=(--scenario "$scenario" --domain "$domain" --out "$out")
 start grid_sim "$bin/grid_sim" run "${common[@]}"
 gs_pid=${pids[0]}
-start utility "$bin/utility_controller" run "${common[@]}" ${controller:+--controller "$controller"}
+start utility "$bin/utility_controller" run "${common[@]}" ${controller:+--controller "$controller"} "${utility_opts[@]}"
 n=0
 for h in $houses; do
   [[ "$h" == "$skip_house" ]] && { echo "fault injection: house $h not started" > "$out/logs/house_$h.out"; continue; }

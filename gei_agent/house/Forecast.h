@@ -32,9 +32,18 @@ double pvKw(const HouseParams& p, const DayProfiles& d, SimSeconds t_s, bool for
 double passiveLoadKw(const HouseParams& p, const DayProfiles& d, SimSeconds t_s, bool forecast,
                      std::uint64_t seed, const ForecastErrorSpec& err = {});
 
-// Reactive power convention for every house: the load and the HVAC draw at the house's
-// power factor (0.95 lagging by default, Q > 0 consumed); PV and battery inverters run at
-// unity power factor. So q_kvar = tan(acos(pf)) * (P_load + P_hvac).
+// Reactive power of the load and the HVAC: they draw at the house's
+// power factor (0.95 lagging by default, Q > 0 consumed); a passive house's meter shows
+// q_kvar = tan(acos(pf)) * (P_load + P_hvac).
 double reactiveKvar(const HouseParams& p, double load_kw, double hvac_kw);
+
+// A GEI house's meter: its PV and battery inverters (each rated at its device's kW, in
+// kVA) supply the load's reactive power so that the meter shows the declared power factor
+// on the net power, q = tan(acos(pf)) * P_net (what the utility plans with), as far as the
+// headroom left beside their active power allows; the rest shows at the meter. Without
+// this, a house whose PV and battery cover its active load would still draw its load's
+// full reactive power from the grid-forming sources, which the utility cannot see.
+double geiMeterReactiveKvar(const HouseParams& p, double load_kw, double hvac_kw, double net_kw, double pv_kw,
+                            double battery_kw);
 
 }  // namespace gei::house
