@@ -10,7 +10,7 @@
 #   --skip-house ID           fault injection: never start this house's agent
 #   --kill-house ID --kill-after S   fault injection: kill that agent S seconds after start
 #   --utility-opt OPT         pass OPT on to utility_controller run (repeatable), e.g.
-#                             --utility-opt --snapshots=DIR
+#                             --utility-opt --snapshots (MILP inputs to DIR/snapshots)
 # Every process's log lands in DIR/logs. On Ctrl-C or a failure every child is stopped by
 # its PID. Exit code: 0 when every process ended well, else the first failure's code.
 set -uo pipefail

@@ -141,6 +141,12 @@ struct Options {
   double shed_penalty = 1000.0;   // weight of a shed kWh against a served kWh (last resort)
   int polygon_sides = 16;         // Power_capacity_limit / TG_power polygons
   double state_tolerance = 1e-6;  // slack on rows coupling to the given state
+  // Two-stage solve: the block-level model (BlockReduction.h) first, its decisions then
+  // checked on the full network by an LP; the full MILP only when that check fails.
+  bool block_first = true;
+  // The network-checked plan is used when its gap against the block-level bound (a
+  // valid bound for the full model) is at most this; otherwise the full MILP runs.
+  double accept_gap = 0.05;
 };
 
 struct BlackStartInput {

@@ -219,7 +219,8 @@ json snapshotToJson(const BlackStartInput& in) {
   const auto& o = in.options;
   j["options"] = {{"time_limit_s", o.time_limit_s}, {"rel_gap", o.rel_gap}, {"threads", o.threads},
                   {"eps_flow_kw", o.eps_flow_kw}, {"eps_f_hz", o.eps_f_hz},
-                  {"shed_penalty", o.shed_penalty}, {"polygon_sides", o.polygon_sides},
+                  {"shed_penalty", o.shed_penalty}, {"polygon_sides", o.polygon_sides}, {"block_first", o.block_first},
+                  {"accept_gap", o.accept_gap},
                   {"state_tolerance", o.state_tolerance}};
   return j;
 }
@@ -355,7 +356,7 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
   if (r.has(j, "options")) {
     const auto& o = r.object(j["options"], "options",
                              {"time_limit_s", "rel_gap", "threads", "eps_flow_kw", "eps_f_hz",
-                              "shed_penalty", "polygon_sides", "state_tolerance"});
+                              "shed_penalty", "polygon_sides", "state_tolerance", "block_first", "accept_gap"});
     auto& op = in.options;
     op.time_limit_s = r.number(o, "time_limit_s", "options", op.time_limit_s);
     op.rel_gap = r.number(o, "rel_gap", "options", op.rel_gap);
@@ -365,6 +366,8 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
     op.shed_penalty = r.number(o, "shed_penalty", "options", op.shed_penalty);
     if (r.has(o, "polygon_sides")) op.polygon_sides = static_cast<int>(r.integer(o, "polygon_sides", "options"));
     op.state_tolerance = r.number(o, "state_tolerance", "options", op.state_tolerance);
+    op.block_first = r.boolean(o, "block_first", "options", op.block_first);
+    op.accept_gap = r.number(o, "accept_gap", "options", op.accept_gap);
   }
   if (const auto problems = validate(in); !problems.empty()) {
     std::string msg = "inconsistent snapshot:";

@@ -1,6 +1,11 @@
 #include "utility_controller/milp/BlackStartPlanner.h"
 
+#include <chrono>
+#include <cmath>
+#include <unordered_map>
+
 #include "utility_controller/milp/BlackStartModel.h"
+#include "utility_controller/milp/BlockReduction.h"
 #include "utility_controller/milp/StartHeuristics.h"
 
 namespace gei::milp {
@@ -13,28 +18,112 @@ SolveOptions solveOptionsFrom(const Options& o) {
   return s;
 }
 
-StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
-  StepResult r;
-  const BlackStartModel model = buildBlackStartModel(in);
-  // Candidate MIP starts, each checked by its fixed-integer LP; the best one
-  // goes to CBC, so that a time limit always leaves an incumbent.
-  std::vector<std::pair<const char*, MipStart>> candidates;
-  if (previous != nullptr) candidates.emplace_back("shifted previous plan", shiftedStart(in, model, *previous));
-  candidates.emplace_back("greedy energization", greedyStart(in, model));
-  candidates.emplace_back("hold present state", holdStart(in, model));
+namespace {
+
+using Candidates = std::vector<std::pair<std::string, MipStart>>;
+
+// Candidate MIP starts, each checked by its fixed-integer LP; the best one goes to CBC,
+// so that a time limit always leaves an incumbent.
+MipStart bestStart(const MilpModel& model, Candidates candidates, std::vector<std::string>& log,
+                   const std::string& what) {
   MipStart start;
   double best = -kInf;
   std::string chosen = "none feasible";
   for (auto& [name, cand] : candidates) {
     double obj = 0.0;
-    if (evaluateStart(model.milp, cand, obj) && obj > best + 1e-9) {
+    if (evaluateStart(model, cand, obj) && obj > best + 1e-9) {
       best = obj;
       start = std::move(cand);
       chosen = name;
     }
   }
-  r.log.push_back("milp start: " + chosen + (start.empty() ? "" : ", objective " + std::to_string(best)));
+  log.push_back(what + " start: " + chosen + (start.empty() ? "" : ", objective " + std::to_string(best)));
+  return start;
+}
+
+Candidates constructiveStarts(const BlackStartInput& in, const BlackStartModel& model,
+                              const BlackStartPlan* previous) {
+  Candidates c;
+  if (previous != nullptr) c.emplace_back("shifted previous plan", shiftedStart(in, model, *previous));
+  c.emplace_back("greedy energization", greedyStart(in, model));
+  c.emplace_back("hold present state", holdStart(in, model));
+  return c;
+}
+
+// The integer values of x (a point of `from`) for the integer columns of `to` with the
+// same names: the two models name their decisions identically (switch, block, house,
+// GFM names and the interval), whatever their networks.
+MipStart integersByName(const MilpModel& from, const std::vector<double>& x, const MilpModel& to) {
+  std::unordered_map<std::string, int> col_of;
+  for (std::size_t j = 0; j < to.columns.size(); ++j)
+    if (to.columns[j].type != ColumnType::Continuous) col_of.emplace(to.columns[j].name, static_cast<int>(j));
+  MipStart out;
+  for (std::size_t j = 0; j < from.columns.size() && j < x.size(); ++j) {
+    if (from.columns[j].type == ColumnType::Continuous) continue;
+    const auto it = col_of.find(from.columns[j].name);
+    if (it != col_of.end()) out.emplace_back(it->second, std::round(x[j]));
+  }
+  return out;
+}
+
+}  // namespace
+
+StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
+  StepResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&t0]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  const BlackStartModel model = buildBlackStartModel(in);
+  Candidates extra;  // starts for the full model found by the reduced pass
+
+  if (in.options.block_first) {
+    // Stage 1: the block-level model (same decisions, no voltage rows).
+    const BlackStartInput reduced_in = collapseToBlocks(in);
+    const BlackStartModel reduced_model = buildBlackStartModel(reduced_in);
+    const MipStart start = bestStart(reduced_model.milp, constructiveStarts(reduced_in, reduced_model, previous), r.log,
+                                     "block-level milp");
+    const SolveOutcome stage1 = solveWithCbc(reduced_model.milp, solveOptionsFrom(in.options), start);
+    r.log.push_back("block-level " + describe(stage1));
+    if (stage1.hasSolution()) {
+      // Stage 2: its decisions fixed in the full model, the LP over the network.
+      MipStart fixed = integersByName(reduced_model.milp, stage1.x, model.milp);
+      std::vector<double> x = fixedIntegerSolution(model.milp, fixed);
+      const Violation v = x.empty() ? Violation{kInf, "fixed-integer LP infeasible"} : model.milp.check(x);
+      const double obj = x.empty() ? -kInf : model.milp.objective(x);
+      // The block-level bound holds for the full model (it is a relaxation of it).
+      const double bound = std::max(stage1.best_bound, obj);
+      const double gap = std::abs(bound - obj) / std::max(1e-9, std::abs(obj));
+      if (v.max_abs <= solveOptionsFrom(in.options).feasibility_tol && gap <= in.options.accept_gap) {
+        SolveOutcome o = stage1;
+        o.x = std::move(x);
+        o.objective = obj;
+        o.max_violation = v.max_abs;
+        o.worst_row = v.where;
+        o.rows = static_cast<int>(model.milp.rows.size());
+        o.columns = static_cast<int>(model.milp.columns.size());
+        o.integers = model.milp.numIntegers();
+        o.best_bound = bound;
+        o.gap = gap;
+        if (gap <= in.options.rel_gap) o.status = SolveStatus::Optimal;
+        else if (o.status == SolveStatus::Optimal) o.status = SolveStatus::Feasible;
+        o.time_s = elapsed();
+        r.outcome = std::move(o);
+        r.log.insert(r.log.begin(), describe(r.outcome) + " (block-level decisions; the full network costs " +
+                                        std::to_string(stage1.objective - obj) + " kWh)");
+        r.plan = extractPlan(in, model, r.outcome);
+        return r;
+      }
+      r.log.push_back(x.empty() ? "network LP check: infeasible with the block-level decisions; solving the full model"
+                                : "network LP check: the full network costs " +
+                                      std::to_string(stage1.objective - obj) + " kWh, above the accepted gap; solving the full model");
+      extra.emplace_back("block-level decisions", std::move(fixed));
+    }
+  }
+
+  Candidates candidates = constructiveStarts(in, model, previous);
+  for (auto& c : extra) candidates.push_back(std::move(c));
+  const MipStart start = bestStart(model.milp, std::move(candidates), r.log, "milp");
   r.outcome = solveWithCbc(model.milp, solveOptionsFrom(in.options), start);
+  r.outcome.time_s = elapsed();
   r.log.insert(r.log.begin(), describe(r.outcome));
   if (r.outcome.hasSolution()) {
     r.plan = extractPlan(in, model, r.outcome);

@@ -20,6 +20,7 @@ const char* toString(SolveStatus s) {
   switch (s) {
     case SolveStatus::Optimal: return "optimal";
     case SolveStatus::TimeLimit: return "time_limit";
+    case SolveStatus::Feasible: return "feasible";
     case SolveStatus::Infeasible: return "infeasible";
     case SolveStatus::NoSolution: return "no_solution";
     case SolveStatus::Error: return "error";
@@ -228,21 +229,25 @@ SolveOutcome solveWithCbc(const MilpModel& model, const SolveOptions& opt,
   return o;
 }
 
-bool evaluateStart(const MilpModel& model, const std::vector<std::pair<int, double>>& start,
-                   double& objective) {
+std::vector<double> fixedIntegerSolution(const MilpModel& model, const std::vector<std::pair<int, double>>& start) {
   try {
     std::vector<double> x(model.columns.size(), 0.0);
     for (std::size_t j = 0; j < model.columns.size(); ++j)
       x[j] = std::clamp(0.0, model.columns[j].lb, model.columns[j].ub);
     for (const auto& [col, v] : start)
       if (col >= 0 && col < static_cast<int>(x.size())) x[static_cast<std::size_t>(col)] = v;
-    const std::vector<double> sol = polish(model, x);
-    if (sol.empty()) return false;
-    objective = model.objective(sol);
-    return true;
+    return polish(model, x);
   } catch (...) {  // CoinError and friends: the start is simply not usable
-    return false;
+    return {};
   }
+}
+
+bool evaluateStart(const MilpModel& model, const std::vector<std::pair<int, double>>& start,
+                   double& objective) {
+  const std::vector<double> sol = fixedIntegerSolution(model, start);
+  if (sol.empty()) return false;
+  objective = model.objective(sol);
+  return true;
 }
 
 std::string describe(const SolveOutcome& o) {

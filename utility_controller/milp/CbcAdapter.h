@@ -15,6 +15,7 @@ namespace gei::milp {
 enum class SolveStatus {
   Optimal,         // within the relative gap
   TimeLimit,       // stopped at the time limit with an incumbent
+  Feasible,        // a checked solution whose gap is above the target (two-stage solve)
   Infeasible,      // proven infeasible (confirmed without preprocessing)
   NoSolution,      // stopped without any incumbent
   Error            // adapter or solver failure (message says what)
@@ -46,13 +47,17 @@ struct SolveOutcome {
   bool used_start = false;
   std::string message;
   bool hasSolution() const {
-    return status == SolveStatus::Optimal || status == SolveStatus::TimeLimit;
+    return status == SolveStatus::Optimal || status == SolveStatus::TimeLimit || status == SolveStatus::Feasible;
   }
 };
 
 // `start`: (column, value) pairs of a MIP start (integers suffice); may be empty.
 SolveOutcome solveWithCbc(const MilpModel& model, const SolveOptions& opt,
                           const std::vector<std::pair<int, double>>& start = {});
+
+// The point with the start's integers fixed (the others at their bound nearest 0) and the
+// LP over the continuous columns solved with Clp; empty when that LP is infeasible.
+std::vector<double> fixedIntegerSolution(const MilpModel& model, const std::vector<std::pair<int, double>>& start);
 
 // The objective of a MIP start: its integers fixed, the LP solved with Clp.
 // Returns false when that LP is infeasible.

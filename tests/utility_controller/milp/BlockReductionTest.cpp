@@ -1,0 +1,96 @@
+// The two-stage solve: the block-level model (every block one bus) is a relaxation of the
+// full model, and the plan planStep returns from it is always feasible for the full
+// network, with a bound that holds for the full model.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "tests/utility_controller/milp/SmallFeeder.h"
+#include "utility_controller/milp/BlackStartModel.h"
+#include "utility_controller/milp/BlackStartPlanner.h"
+#include "utility_controller/milp/BlockReduction.h"
+
+namespace gei::milp {
+namespace {
+
+using test::SmallFeeder;
+
+// G (live) --S1-- B1 (bus 1 -- line -- bus 2) ; one GEI house at bus 2 that would take
+// more than the GFM can deliver through the line when its resistance is high.
+SmallFeeder lineFeeder(double r_ohm) {
+  SmallFeeder f(4);
+  const int g = f.block("G", true, 0), b1 = f.block("B1");
+  const int ng = f.bus("g", g, true), n1 = f.bus("1", b1), n2 = f.bus("2", b1);
+  f.sw("S1", SwitchKind::Esw, ng, n1);
+  f.line(n1, n2, r_ohm, 0.0);
+  f.gfm("BESS1", ng, 30.0, 100.0);
+  f.geiHouse("h", n2, 0.0, 25.0);
+  return f;
+}
+
+bool logMentions(const StepResult& r, const std::string& what) {
+  return std::any_of(r.log.begin(), r.log.end(), [&](const std::string& l) { return l.find(what) != std::string::npos; });
+}
+
+TEST(milp_two_stage, CollapsedNetworkHasOneBusPerBlockAndOnlySwitchLines) {
+  auto f = lineFeeder(0.1);
+  const BlackStartInput c = collapseToBlocks(f.in);
+  ASSERT_EQ(c.network.buses.size(), f.in.network.blocks.size());
+  ASSERT_EQ(c.network.lines.size(), 1u);
+  EXPECT_EQ(c.network.lines[0].switch_index, 0);
+  EXPECT_EQ(c.network.buses[c.gfms[0].bus].block, 0);
+  EXPECT_EQ(c.network.buses[c.houses[0].bus].block, 1);
+  EXPECT_TRUE(validate(c).empty());
+}
+
+TEST(milp_two_stage, SameOptimumWhenTheNetworkDoesNotBind) {
+  auto f = lineFeeder(0.1);
+  const auto two = planStep(f.in);
+  f.in.options.block_first = false;
+  const auto full = planStep(f.in);
+  ASSERT_EQ(two.outcome.status, SolveStatus::Optimal) << two.log.front();
+  ASSERT_EQ(full.outcome.status, SolveStatus::Optimal) << full.log.front();
+  EXPECT_NEAR(two.outcome.objective, full.outcome.objective, 1e-4 * full.outcome.objective);
+  EXPECT_TRUE(logMentions(two, "block-level decisions"));
+  EXPECT_LE(two.outcome.max_violation, 1e-5);
+}
+
+TEST(milp_two_stage, BindingVoltageFallsBackToTheFullModel) {
+  auto f = lineFeeder(100.0);  // the drop, not the GFM, limits the house
+  const BlackStartInput c = collapseToBlocks(f.in);
+  auto relaxed = f.in;
+  relaxed.options.block_first = false;
+  auto collapsed = c;
+  collapsed.options.block_first = false;
+  const auto full = planStep(relaxed);
+  const auto block = planStep(collapsed);
+  ASSERT_EQ(full.outcome.status, SolveStatus::Optimal) << full.log.front();
+  ASSERT_EQ(block.outcome.status, SolveStatus::Optimal) << block.log.front();
+  // A relaxation: the collapsed optimum is above the full one, here by far.
+  EXPECT_GT(block.outcome.objective, 1.1 * full.outcome.objective);
+
+  const auto two = planStep(f.in);
+  ASSERT_EQ(two.outcome.status, SolveStatus::Optimal) << two.log.front();
+  EXPECT_TRUE(logMentions(two, "solving the full model"));
+  EXPECT_NEAR(two.outcome.objective, full.outcome.objective, 1e-4 * full.outcome.objective);
+  EXPECT_LE(two.outcome.max_violation, 1e-5);
+}
+
+TEST(milp_two_stage, AcceptedPlanReportsItsGapAgainstTheBlockBound) {
+  auto f = lineFeeder(100.0);
+  f.in.options.accept_gap = 1.0;  // accept the network-checked plan whatever it costs
+  const auto two = planStep(f.in);
+  ASSERT_TRUE(two.outcome.hasSolution()) << two.log.front();
+  EXPECT_TRUE(logMentions(two, "block-level decisions"));
+  f.in.options.block_first = false;
+  const auto full = planStep(f.in);
+  // Feasible for the full network, not better than its optimum, and the bound holds.
+  EXPECT_LE(two.outcome.max_violation, 1e-5);
+  EXPECT_LE(two.outcome.objective, full.outcome.objective + 1e-6);
+  EXPECT_GE(two.outcome.best_bound, full.outcome.objective - 1e-6);
+  EXPECT_GT(two.outcome.gap, 0.05);
+  EXPECT_EQ(two.outcome.status, SolveStatus::Feasible);
+}
+
+}  // namespace
+}  // namespace gei::milp
