@@ -90,6 +90,12 @@ struct MpcSpec {
   double time_limit_s = 45;  // per step; the incumbent is kept when it is reached
   double rel_gap = 0.005;
   int threads = 2;
+  // Constraint tightening against what the MPC's model does not see (lossless
+  // LinDist3Flow, forecast and tracking errors): the plan keeps RoCoF, nadir and QSS
+  // deviation within (1 - frequency_margin) of their limits and each GFM's apparent
+  // power within (1 - capacity_margin) of its rating. grid_sim checks the real limits.
+  double frequency_margin = 0.15;
+  double capacity_margin = 0.05;
 };
 
 struct RuntimeSpec {

@@ -202,6 +202,8 @@ mpc:                      # the black-start MPC's solver (CBC)
   time_limit_s: 45         # per step; the incumbent is kept when it is reached
   rel_gap: 0.005
   threads: 2
+  frequency_margin: 0.15   # plan RoCoF, nadir, QSS within 85 % of the limits (model error)
+  capacity_margin: 0.05    # plan each GFM within 95 % of its rating
 
 runtime:
   startup_deadline_s: 90   # all participants ready

@@ -203,8 +203,11 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   std::vector<double> plan_solve_s, plan_gap;  // the utility's solver, per step
   double phase_s[5] = {0, 0, 0, 0, 0};
   std::string policy;
+  const auto sync_check = [&](int i) { return physics.syncCheck(i, topology); };
+  std::vector<std::string> sync_closes;  // SSW closes left to the synchronizer this step
   for (int k = 0; k < s.steps() && !stop.load(); ++k) {
     const auto t_k = s.stepTime(k);
+    sync_closes.clear();
     topology.setTgAvailable(t_k >= s.tg.returns_at_s);
     auto& rec = record(k);
 
@@ -279,8 +282,15 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
         if (c.close()) closes.push_back(c.name());
         else rec.refusals.push_back({c.name(), "opening a switch is not part of black start"});
       }
-      const auto sync_check = [&](int i) { return physics.syncCheck(i, topology); };
-      for (const auto& r : topology.closeSwitches(closes, sync_check)) rec.refusals.push_back({r.subject, r.reason});
+      // In order; a close that joins two live islands waits for the synchronizer,
+      // which acts inside the interval once the new set points have settled (step 5).
+      for (const auto& name : closes) {
+        if (topology.joinsTwoIslands(topology.switchIndex(name))) {
+          sync_closes.push_back(name);
+          continue;
+        }
+        for (const auto& r : topology.closeSwitches({name}, sync_check)) rec.refusals.push_back({r.subject, r.reason});
+      }
       std::vector<int> pickups;
       for (int id : p.served_houses()) {
         if (absent.count(id)) rec.refusals.push_back({"house " + std::to_string(id), "house absent"});
@@ -325,6 +335,14 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     for (size_t i = 0; i < s.pvs.size(); ++i)
       pv_kw.push_back(std::min(pv_cap_kw[i], scenario::pvAvailableKw(s.pvs[i], profiles.ghiWm2(t_k))));
     const auto t_phys = steady_clock::now();
+    if (!sync_closes.empty()) {
+      physics.settleForSync(topology, meter, pv_kw, f_shift);
+      const size_t before = rec.refusals.size();
+      for (const auto& r : topology.closeSwitches(sync_closes, sync_check)) rec.refusals.push_back({r.subject, r.reason});
+      for (size_t i = before; i < rec.refusals.size(); ++i)
+        log_->warn("step {}: refused {}: {}", k, rec.refusals[i].first, rec.refusals[i].second);
+      summary.refused(static_cast<int>(rec.refusals.size() - before));
+    }
     const auto& ph = physics.advance(topology, meter, pv_kw, f_shift, s.dt_s);
     physics_s += duration<double>(steady_clock::now() - t_phys).count();
     if (!ph.ac_converged) log_->error("step {}: {}", k, ph.ac_message);

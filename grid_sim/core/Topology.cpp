@@ -22,6 +22,12 @@ bool Topology::isSourceBlock(int b) const {
   return tg_available_ && b == s_.tg.block;
 }
 
+bool Topology::joinsTwoIslands(int i) const {
+  if (i < 0 || i >= static_cast<int>(s_.switches.size()) || closed_[i]) return false;
+  const auto& w = s_.switches[i];
+  return blockEnergized(w.block_a) && blockEnergized(w.block_b) && island_[w.block_a] != island_[w.block_b];
+}
+
 int Topology::switchIndex(const std::string& name) const {
   for (size_t i = 0; i < s_.switches.size(); ++i)
     if (s_.switches[i].name == name) return static_cast<int>(i);

@@ -34,6 +34,10 @@ class Topology {
   // Connects houses (smart-meter remote connect); only inside energized blocks.
   std::vector<Refusal> pickUp(const std::vector<int>& house_ids);
 
+  // Whether closing switch i now would join two different energized islands (the
+  // close a synchronizer must time).
+  bool joinsTwoIslands(int i) const;
+  int switchIndex(const std::string& name) const;  // -1 when unknown
   bool switchClosed(int i) const { return closed_[i]; }
   bool blockEnergized(int b) const { return island_[b] >= 0; }
   int island(int b) const { return island_[b]; }  // -1 when de-energized
@@ -47,7 +51,6 @@ class Topology {
 
  private:
   void recompute();
-  int switchIndex(const std::string& name) const;
   bool isSourceBlock(int b) const;
 
   const scenario::Scenario& s_;

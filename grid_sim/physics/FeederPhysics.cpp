@@ -98,6 +98,7 @@ FeederPhysics::SideView FeederPhysics::side(int block, const std::string& bus, c
     if (slack < 0 || s_.gfms[g].s_rated_kva > s_.gfms[slack].s_rated_kva) slack = static_cast<int>(g);
   }
   v.f_hz = with_tg || m <= 0 ? kNomHz : mf / m;
+  if (const auto it = settled_f_hz_.find(isl); !with_tg && it != settled_f_hz_.end()) v.f_hz = it->second;
   const auto& b = net_.feeder().bus(bus);
   const int phase = b.phases.empty() ? 1 : b.phases.front();
   if (auto it = last_v_.find({feeder::toLower(bus), phase}); it != last_v_.end()) {
@@ -144,6 +145,28 @@ std::string FeederPhysics::syncCheck(int i, const Topology& topo) const {
   return d.accepted() ? std::string{} : d.reason;
 }
 
+void FeederPhysics::settleForSync(const Topology& topo, const std::map<int, std::pair<double, double>>& meter,
+                                  const std::vector<double>& pv_available_kw, const std::vector<double>& f_shift_hz) {
+  settled_f_hz_.clear();
+  std::map<int, double> load_kw;
+  for (const auto& h : s_.houses) {
+    const int isl = topo.island(h.block);
+    const auto it = meter.find(h.id);
+    if (isl >= 0 && topo.houseServed(h.id) && it != meter.end()) load_kw[isl] += it->second.first;
+  }
+  for (size_t i = 0; i < s_.pvs.size() && i < pv_available_kw.size(); ++i) {
+    const int isl = topo.island(s_.pvs[i].block);
+    if (isl >= 0 && std::isfinite(pv_available_kw[i])) load_kw[isl] -= std::max(0.0, pv_available_kw[i]);
+  }
+  std::map<int, std::vector<GfmUnit>> units;
+  for (size_t g = 0; g < s_.gfms.size(); ++g) {
+    const double shift = g < f_shift_hz.size() && std::isfinite(f_shift_hz[g]) ? f_shift_hz[g] : 0.0;
+    units[topo.islandOfGfm(static_cast<int>(g))].push_back(unitOf(s_.gfms[g], shift));
+  }
+  for (const auto& [isl, u] : units)
+    if (isl >= 0) settled_f_hz_[isl] = dynamics::mergedQssFrequencyHz(u, load_kw[isl]);
+}
+
 // ---------------------------------------------------------------------------------------
 // One interval
 
@@ -161,6 +184,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
                                           const std::vector<double>& pv_available_kw,
                                           const std::vector<double>& f_shift_hz, int dt_s) {
   StepPhysics out;
+  settled_f_hz_.clear();
   const auto& feeder = net_.feeder();
   const int n_gfm = static_cast<int>(s_.gfms.size());
   const bool tg_connected = topo.tgConnected();

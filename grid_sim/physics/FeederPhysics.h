@@ -117,7 +117,16 @@ class FeederPhysics {
   // Topology::SyncCheck for switch `switch_index` between two energized islands: IEEE
   // 1547 synchronism check with the scenario's limits, slip-timed within one step.
   // Empty when it may close, else the reason.
+  // The frequencies are those of the moment the synchronizer acts: after
+  // settleForSync(), each island's quasi-steady-state frequency under this interval's
+  // set points (shifts, dispatch, PV), which the VSG reaches within seconds; otherwise
+  // the frequencies at the end of the last interval.
   std::string syncCheck(int switch_index, const gridsim::Topology& topology) const;
+  // Each island's settled frequency for this interval: its GFMs' droop with the new
+  // shifts against the served houses' meter readings less the PVs' output (lossless
+  // estimate). Cleared by advance().
+  void settleForSync(const gridsim::Topology& topology, const std::map<int, std::pair<double, double>>& meter,
+                     const std::vector<double>& pv_available_kw, const std::vector<double>& f_shift_hz);
 
   // One interval of dt_s. meter: (p_kw, q_kvar) drawn by house id (served houses count);
   // pv_available_kw by PV index; f_shift_hz by GFM index (missing = 0).
@@ -160,6 +169,7 @@ class FeederPhysics {
   std::map<std::pair<std::string, int>, std::pair<double, double>> last_v_;  // (bus, phase) -> |V|, angle
   StepPhysics last_;
   int ac_failures_ = 0;
+  std::map<int, double> settled_f_hz_;  // island -> settled frequency (settleForSync)
 };
 
 }  // namespace gei::physics

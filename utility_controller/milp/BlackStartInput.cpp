@@ -178,6 +178,9 @@ std::vector<std::string> validate(const BlackStartInput& in) {
       !(o.eps_f_hz > 0) || !(o.shed_penalty > 1) || o.polygon_sides < 12)
     e.push_back("options: expected time_limit_s > 0, rel_gap >= 0, threads >= 1, eps > 0, "
                 "shed_penalty > 1, polygon_sides >= 12");
+  if (!(o.capacity_fraction > 0 && o.capacity_fraction <= 1))
+    e.push_back("options.capacity_fraction: expected in (0, 1]");
+  if (!(o.accept_gap >= 0)) e.push_back("options.accept_gap: expected >= 0");
   return e;
 }
 

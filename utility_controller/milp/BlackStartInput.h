@@ -140,6 +140,7 @@ struct Options {
   double eps_f_hz = 0.02;         // SSW_F: frequency agreement across a closed SSW
   double shed_penalty = 1000.0;   // weight of a shed kWh against a served kWh (last resort)
   int polygon_sides = 16;         // Power_capacity_limit / TG_power polygons
+  double capacity_fraction = 1.0; // of each GFM's rating the plan may use (a margin for model error)
   double state_tolerance = 1e-6;  // slack on rows coupling to the given state
   // Two-stage solve: the block-level model (BlockReduction.h) first, its decisions then
   // checked on the full network by an LP; the full MILP only when that check fails.

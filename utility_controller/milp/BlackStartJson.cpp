@@ -221,6 +221,7 @@ json snapshotToJson(const BlackStartInput& in) {
                   {"eps_flow_kw", o.eps_flow_kw}, {"eps_f_hz", o.eps_f_hz},
                   {"shed_penalty", o.shed_penalty}, {"polygon_sides", o.polygon_sides}, {"block_first", o.block_first},
                   {"accept_gap", o.accept_gap},
+                  {"capacity_fraction", o.capacity_fraction},
                   {"state_tolerance", o.state_tolerance}};
   return j;
 }
@@ -356,7 +357,7 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
   if (r.has(j, "options")) {
     const auto& o = r.object(j["options"], "options",
                              {"time_limit_s", "rel_gap", "threads", "eps_flow_kw", "eps_f_hz",
-                              "shed_penalty", "polygon_sides", "state_tolerance", "block_first", "accept_gap"});
+                              "shed_penalty", "polygon_sides", "state_tolerance", "block_first", "accept_gap", "capacity_fraction"});
     auto& op = in.options;
     op.time_limit_s = r.number(o, "time_limit_s", "options", op.time_limit_s);
     op.rel_gap = r.number(o, "rel_gap", "options", op.rel_gap);
@@ -368,6 +369,7 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
     op.state_tolerance = r.number(o, "state_tolerance", "options", op.state_tolerance);
     op.block_first = r.boolean(o, "block_first", "options", op.block_first);
     op.accept_gap = r.number(o, "accept_gap", "options", op.accept_gap);
+    op.capacity_fraction = r.number(o, "capacity_fraction", "options", op.capacity_fraction);
   }
   if (const auto problems = validate(in); !problems.empty()) {
     std::string msg = "inconsistent snapshot:";

@@ -819,7 +819,8 @@ class Builder {
   /// P cos(th_m) + Q sin(th_m) <= (S/3) cos(pi/n) y^BB. The polygon never allows
   /// more than the rating; it cuts at most 1 - cos(pi/n) of it (1.92 % at 16
   /// sides, 3.41 % at 12), checked by the test milp_polygon. y^BB makes a dead
-  /// GFM block inject nothing.
+  /// GFM block inject nothing. S^rat is scaled by options.capacity_fraction (1 = the
+  /// rating; the controller plans with a margin).
   void powerCapacityLimit() {
     for (std::size_t g = 0; g < in_.gfms.size(); ++g) {
       const auto& G = in_.gfms[g];
@@ -827,7 +828,8 @@ class Builder {
         for (int p = 0; p < 3; ++p) {
           if (ix().gfm[g].p_kw[p][k] < 0) continue;
           polygon("Power_capacity_limit", "gfm=" + G.name + ",ph=" + kPhaseName[p], k,
-                  ix().gfm[g].p_kw[p][k], ix().gfm[g].q_kvar[p][k], G.s_rated_kva / 3.0,
+                  ix().gfm[g].p_kw[p][k], ix().gfm[g].q_kvar[p][k],
+                  in_.options.capacity_fraction * G.s_rated_kva / 3.0,
                   bus_on_[G.bus][k], 1.0);
         }
     }

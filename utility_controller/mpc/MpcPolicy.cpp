@@ -107,9 +107,10 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     m.droop_pu = spec.droop_pu;
     m.gamma = gamma_[g];
     m.v_ref_pu = spec.v_ref_pu;
-    m.rocof_max_hz_per_s = s_.limits.rocof_hz_per_s;
-    m.nadir_max_dev_hz = s_.limits.nadir_max_deviation_hz;
-    m.qss_max_dev_hz = s_.limits.qss_max_deviation_hz;
+    const double f_keep = 1.0 - s_.mpc.frequency_margin;  // constraint tightening, see MpcSpec
+    m.rocof_max_hz_per_s = f_keep * s_.limits.rocof_hz_per_s;
+    m.nadir_max_dev_hz = f_keep * s_.limits.nadir_max_deviation_hz;
+    m.qss_max_dev_hz = f_keep * s_.limits.qss_max_deviation_hz;
     m.syn_min_hz = -s_.limits.qss_max_deviation_hz;
     m.syn_max_hz = s_.limits.qss_max_deviation_hz;
     m.p_now_kw = g < grid.gfms.size() ? grid.gfms[g].p_kw : 0.0;
@@ -148,6 +149,7 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
   in.options.time_limit_s = options_.time_limit_s;
   in.options.rel_gap = options_.rel_gap;
   in.options.threads = options_.threads;
+  in.options.capacity_fraction = 1.0 - s_.mpc.capacity_margin;
   return in;
 }
 

@@ -181,6 +181,29 @@ TEST_F(physics_FeederPhysics, SswRefusedAtHalfHertzAndClosesWithinLimits) {
   EXPECT_TRUE(topo.switchClosed(sw("S7")));
 }
 
+TEST_F(physics_FeederPhysics, SynchronizerSeesTheIntervalsSettledFrequencies) {
+  FeederPhysics phys = FeederPhysics::fromScenario(s_);
+  Topology topo(s_);
+  twoIslands(topo);
+  step(phys, topo, {}, {0.25, -0.25});  // last interval ended 0.5 Hz apart
+  EXPECT_TRUE(topo.joinsTwoIslands(sw("S7")));
+  EXPECT_FALSE(topo.joinsTwoIslands(sw("S5")));  // already closed
+  EXPECT_NE(phys.syncCheck(sw("S7"), topo).find("frequency difference"), std::string::npos);
+  // This interval's shifts bring both to the same settled frequency: the synchronizer,
+  // acting once they have settled, may close.
+  phys.settleForSync(topo, {}, std::vector<double>(s_.pvs.size(), 0.0), {0.0, 0.0});
+  EXPECT_EQ(phys.syncCheck(sw("S7"), topo), "");
+  // A served load in one island only: the settled frequencies differ by its droop.
+  ASSERT_TRUE(topo.pickUp({38}).empty());
+  const Meter heavy{{38, {20.0, 2.0}}};
+  phys.settleForSync(topo, heavy, std::vector<double>(s_.pvs.size(), 0.0), {0.0, 0.0});
+  const std::string why = phys.syncCheck(sw("S7"), topo);
+  EXPECT_NE(why.find("frequency difference"), std::string::npos) << why;
+  // advance() clears the settled view.
+  step(phys, topo, {}, {0.25, -0.25});
+  EXPECT_NE(phys.syncCheck(sw("S7"), topo).find("0.500"), std::string::npos);
+}
+
 TEST_F(physics_FeederPhysics, EqualFrequenciesNeedTheSynchronizerSlip) {
   // One step with BESS1 0.001 Hz fast leaves the islands ~36 deg apart; then both run at
   // exactly 60 Hz, so the angle never drifts into the 20 deg window by itself.

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "tests/utility_controller/milp/SmallFeeder.h"
 #include "utility_controller/milp/BlackStartModel.h"
@@ -90,6 +91,28 @@ TEST(milp_two_stage, AcceptedPlanReportsItsGapAgainstTheBlockBound) {
   EXPECT_GE(two.outcome.best_bound, full.outcome.objective - 1e-6);
   EXPECT_GT(two.outcome.gap, 0.05);
   EXPECT_EQ(two.outcome.status, SolveStatus::Feasible);
+}
+
+}  // namespace
+}  // namespace gei::milp
+
+namespace gei::milp {
+namespace {
+
+// The planning margin on GFM ratings: the plan never uses more than the fraction given.
+TEST(milp_margin, CapacityFractionCapsEveryGfmPhase) {
+  auto f = lineFeeder(0.1);  // a 30 kVA GFM, a house that would take 25 kW
+  f.in.options.capacity_fraction = 0.6;
+  const auto r = planStep(f.in);
+  ASSERT_EQ(r.outcome.status, SolveStatus::Optimal) << r.log.front();
+  double most = 0.0;
+  for (int p = 0; p < 3; ++p)
+    for (int k = 0; k < f.n(); ++k) {
+      const double s = std::hypot(r.plan.gfms[0].p_kw[p][k], r.plan.gfms[0].q_kvar[p][k]);
+      EXPECT_LE(s, 0.6 * 30.0 / 3.0 + 1e-6) << "phase " << p << " k " << k + 1;
+      most = std::max(most, s);
+    }
+  EXPECT_GT(most, 0.9 * 0.6 * 10.0);  // the cap binds: the house wants more
 }
 
 }  // namespace
