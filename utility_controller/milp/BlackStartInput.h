@@ -141,6 +141,9 @@ struct Options {
   double shed_penalty = 1000.0;   // weight of a shed kWh against a served kWh (last resort)
   int polygon_sides = 16;         // Power_capacity_limit / TG_power polygons
   double capacity_fraction = 1.0; // of each GFM's rating the plan may use (a margin for model error)
+  // Objective weight (kWh) of each interval a load block is energized: among plans that
+  // restore about the same energy, the one that reaches customers sooner.
+  double block_weight_kwh = 1.0;
   double state_tolerance = 1e-6;  // slack on rows coupling to the given state
   // Two-stage solve: the block-level model (BlockReduction.h) first, its decisions then
   // checked on the full network by an LP; the full MILP only when that check fails.

@@ -289,9 +289,15 @@ class Builder {
   /// Objective: max sum_k sum_i sum_p P^D_{i,p,k} dt  (restored energy, kWh),
   /// minus shed_penalty * shed energy (the load-shedding slack that keeps every
   /// step feasible) and a tiny cost on the synchronization binaries delta so that
-  /// a shift is used only when it is needed.
+  /// a shift is used only when it is needed. Plus block_weight_kwh for each interval a
+  /// load block (no GFM, not the TG) is energized: restored energy alone is indifferent
+  /// to which customers get it once the sources are the limit, so without it a block
+  /// without PV of its own may wait for the TG.
   void objectiveRestoredEnergy() {
     auto& x = ix();
+    for (std::size_t b = 0; b < net_.blocks.size(); ++b)
+      if (!src_[b] && static_cast<int>(b) != tg_block_)
+        for (int k = 0; k < n_; ++k) milp().columns[x.block_on[b][k]].obj = in_.options.block_weight_kwh;
     for (std::size_t h = 0; h < in_.houses.size(); ++h)
       for (int k = 0; k < n_; ++k) {
         milp().columns[x.house_kw[h][k]].obj = dt_h_;

@@ -117,3 +117,27 @@ TEST(milp_margin, CapacityFractionCapsEveryGfmPhase) {
 
 }  // namespace
 }  // namespace gei::milp
+
+namespace gei::milp {
+namespace {
+
+// block_weight_kwh: a block that adds no energy (its house's range is [0, 0] and the
+// GFM is already at its limit elsewhere) is still energized as soon as it can be.
+TEST(milp_objective, BlockWeightEnergizesBlocksThatAddNoEnergy) {
+  SmallFeeder f(4);
+  const int g = f.block("G", true, 0), b1 = f.block("B1"), b2 = f.block("B2");
+  const int ng = f.bus("g", g, true), n1 = f.bus("1", b1), n2 = f.bus("2", b2);
+  f.sw("S1", SwitchKind::Esw, ng, n1);
+  f.sw("S2", SwitchKind::Esw, n1, n2);
+  f.gfm("BESS1", ng, 30.0, 100.0);
+  f.geiHouse("busy", n1, 0.0, 50.0);  // takes all the GFM has
+  f.geiHouse("idle", n2, 0.0, 0.0);   // nothing to restore in B2
+  const auto r = planStep(f.in);
+  ASSERT_EQ(r.outcome.status, SolveStatus::Optimal) << r.log.front();
+  EXPECT_TRUE(r.plan.block_energized[b1][0]);
+  EXPECT_TRUE(r.plan.block_energized[b2][1]);  // one block per interval behind B1
+  EXPECT_NEAR(r.plan.objective - r.plan.servedEnergyKwh(), f.in.options.block_weight_kwh * (4 + 3), 1e-6);
+}
+
+}  // namespace
+}  // namespace gei::milp
