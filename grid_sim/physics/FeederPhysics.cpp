@@ -365,18 +365,44 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
     }
   }
 
-  // The final solution with the simulated GFM outputs.
-  for (auto& [isl, run] : runs) {
-    double s_total = 0;
-    for (int g : run.members) s_total += s_.gfms[g].s_rated_kva;
+  // The final solution with the simulated GFM outputs. Beside the TG a GFM follows
+  // (a P injection). In an island of GFMs every GFM forms its voltage: a balanced source
+  // at its v_ref, as the MILP models it (Drop_voltage), so the network, not an
+  // assumption, splits each phase's load and the reactive power among them; the angles
+  // of all but the slack are tuned until each delivers the P its VSG dynamics settled at.
+  std::vector<std::pair<size_t, double>> tuned;  // (index in `sources`, target kW)
+  for (auto& [isl, run] : runs)
     for (size_t j = 0; j < run.members.size(); ++j) {
       const int g = run.members[j];
-      if (g == run.slack && !run.tg) continue;
-      const double q = run.tg ? 0.0 : run.q_total_kvar * s_.gfms[g].s_rated_kva / s_total;
-      setGfmInjection(g, run.sim.gfms[j].p_end_kw, q);
+      if (run.tg) {
+        setGfmInjection(g, run.sim.gfms[j].p_end_kw, 0.0);
+      } else if (g != run.slack) {
+        setGfmInjection(g, 0.0, 0.0);
+        tuned.emplace_back(sources.size(), run.sim.gfms[j].p_end_kw);
+        sources.push_back({s_.gfms[g].name, s_.gfms[g].bus, s_.gfms[g].v_ref_pu, run.phase_deg});
+      }
     }
+  net_.setSources(sources);
+  auto pf = solve();
+  // Secant on each tuned angle (P rises with it; the GFMs couple only weakly).
+  std::vector<double> prev_angle(tuned.size()), prev_err(tuned.size());
+  for (int it = 0; it < opt_.source_angle_iterations && !tuned.empty() && pf.converged(); ++it) {
+    bool done = true;
+    for (size_t t = 0; t < tuned.size(); ++t) {
+      auto& src = sources[tuned[t].first];
+      const double err = sourceKva(pf, src.name).real() - tuned[t].second;
+      if (std::abs(err) > opt_.source_p_tolerance_kw) done = false;
+      double next = src.angle_deg - 0.05 * (err > 0 ? 1.0 : -1.0);  // first probe
+      if (it > 0 && std::abs(err - prev_err[t]) > 1e-9)
+        next = src.angle_deg - err * (src.angle_deg - prev_angle[t]) / (err - prev_err[t]);
+      prev_angle[t] = src.angle_deg;
+      prev_err[t] = err;
+      src.angle_deg = std::clamp(next, prev_angle[t] - 10.0, prev_angle[t] + 10.0);
+    }
+    if (done) break;
+    net_.setSources(sources);
+    pf = solve();
   }
-  const auto pf = solve();
   out.ac_converged = pf.converged();
   out.ac_iterations = pf.iterations;
   last_v_.clear();
@@ -449,7 +475,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
       }
       // Powers from the network solution.
       std::array<double, 3> p_ph{}, q_ph{};
-      if (pf.converged() && g == run.slack && !run.tg) {
+      if (pf.converged() && !run.tg && pf.source(spec.name) != nullptr) {
         const auto* src = pf.source(spec.name);
         if (src != nullptr) {
           r.p_kw = src->total_kva.real();

@@ -41,6 +41,10 @@ struct PhysicsOptions {
   // a real synchronizer nudges the incoming side so the angle comes into the window.
   double assist_slip_hz = 0.05;
   bool capacitors_in_service = false;
+  // Several GFMs in one island: secant iterations on their source angles, and how close
+  // each one's P must come to its dynamics' value (kW).
+  int source_angle_iterations = 12;
+  double source_p_tolerance_kw = 0.01;
   powerflow::PowerFlowOptions powerflow;
 };
 
