@@ -38,11 +38,12 @@ double passiveLoadKw(const HouseParams& p, const DayProfiles& d, SimSeconds t_s,
 double reactiveKvar(const HouseParams& p, double load_kw, double hvac_kw);
 
 // A GEI house's meter: its PV and battery inverters (each rated at its device's kW, in
-// kVA) supply the load's reactive power so that the meter shows the declared power factor
-// on the net power, q = tan(acos(pf)) * P_net (what the utility plans with), as far as the
-// headroom left beside their active power allows; the rest shows at the meter. Without
-// this, a house whose PV and battery cover its active load would still draw its load's
-// full reactive power from the grid-forming sources, which the utility cannot see.
+// kVA) supply the load's reactive power so that the meter shows unity power factor (what
+// the utility plans with), as far as the headroom left beside their active power allows;
+// the rest shows at the meter. Without this, a house whose PV and battery cover its active
+// load would still draw its load's full reactive power from the grid-forming sources,
+// whose few kVA then go to reactive power the utility cannot see (measured: 48 kvar of
+// the two GFMs' 49 kVA at 100 % GEI).
 double geiMeterReactiveKvar(const HouseParams& p, double load_kw, double hvac_kw, double net_kw, double pv_kw,
                             double battery_kw);
 

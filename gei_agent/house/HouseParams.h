@@ -17,7 +17,7 @@ struct HouseParams {
 
   // --- non-HVAC load (paper: peak 10-15 kW) ---
   double load_peak_kw = 12.0;     // multiplies the normalized day shape
-  double power_factor = 0.95;     // of load and HVAC; GEI meters show it on net P (geiMeterReactiveKvar)
+  double power_factor = 0.95;     // of load and HVAC; GEI inverters supply it (geiMeterReactiveKvar)
 
   // --- envelope, GridLAB-D residential magnitudes (UA ~ 0.2-0.4 kW/K, air + furnishings
   // ~1-2 kWh/K, building mass ~10 kWh/K, internal gains a few hundred W) ---

@@ -347,6 +347,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     physics_s += duration<double>(steady_clock::now() - t_phys).count();
     if (!ph.ac_converged) log_->error("step {}: {}", k, ph.ac_message);
     for (const auto& note : ph.notes) log_->warn("step {}: {}", k, note);
+    for (const auto& gp : ph.gfms)
+      if (gp.over_rating) log_->warn("step {}: {}", k, gp.rating_reason);
     phys_sum.add(k, t_k, ph);
     for (const auto& gp : ph.gfms) {
       freq_csv << k << formatClock(t_k) << gp.name << gp.island << gp.tg_tied << gp.dp_kw << gp.shift_step_hz << gp.sim_nadir_hz

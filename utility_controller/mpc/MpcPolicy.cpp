@@ -139,7 +139,9 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     } else {
       m.forecast_kw = it->second.lower_kw;  // a passive house's range is [forecast, forecast]
     }
-    m.kvar_per_kw = 0.329;  // tan(acos(0.95)): the houses' declared power factor
+    // Passive houses draw at pf 0.95 (tan(acos(0.95))); GEI houses' inverters supply
+    // their reactive power, so their meters show unity power factor.
+    m.kvar_per_kw = m.has_gei ? 0.0 : 0.329;
     m.picked_up_now = std::binary_search(grid.served_houses.begin(), grid.served_houses.end(), h.id);
     in.houses.push_back(m);
   }

@@ -135,14 +135,12 @@ TEST(house_forecast, ActualDiffersFromForecastDeterministically) {
   EXPECT_NEAR(reactiveKvar(p, 1.0, 0.0), std::tan(std::acos(0.95)), 1e-12);
 }
 
-TEST(HouseData, GeiMeterHoldsThePowerFactorWithinInverterHeadroom) {
+TEST(HouseData, GeiMeterHoldsUnityPowerFactorWithinInverterHeadroom) {
   HouseParams p;  // PV 6 kW, battery 5 kW, pf 0.95
-  const double tan_phi = std::tan(std::acos(0.95));
-  // PV and battery cover the load: the meter shows q = tan(phi) * net, not the load's q.
+  // The inverters supply the load's reactive power: the meter shows none.
   const double net = 3.0 + 1.0 - 2.0 + 0.5;  // load + hvac - pv + battery charge
-  EXPECT_NEAR(geiMeterReactiveKvar(p, 3.0, 1.0, net, 2.0, 0.5), tan_phi * net, 1e-12);
-  // Export: the meter absorbs nothing and injects at the same power factor.
-  EXPECT_NEAR(geiMeterReactiveKvar(p, 1.0, 0.0, -3.0, 4.0, 0.0), -3.0 * tan_phi, 1e-12);
+  EXPECT_NEAR(geiMeterReactiveKvar(p, 3.0, 1.0, net, 2.0, 0.5), 0.0, 1e-12);
+  EXPECT_NEAR(geiMeterReactiveKvar(p, 1.0, 0.0, -3.0, 4.0, 0.0), 0.0, 1e-12);
   // Inverters at their kVA (PV 6 of 6 kW, battery 5 of 5 kW): no headroom, the load's q shows.
   EXPECT_NEAR(geiMeterReactiveKvar(p, 12.0, 3.0, 12.0 + 3.0 - 6.0 - 5.0, 6.0, -5.0), reactiveKvar(p, 12.0, 3.0),
               1e-12);
