@@ -20,6 +20,7 @@ const char* toString(RangeSource s) {
 const char* toString(OpSource s) {
   switch (s) {
     case OpSource::kSolved: return "solved";
+    case OpSource::kRangeTrajectory: return "range_trajectory";
     case OpSource::kPreviousShifted: return "previous_shifted";
     case OpSource::kSafeController: return "safe_controller";
   }
@@ -228,8 +229,23 @@ MeterSample GeiHouse::operate(SimSeconds t_k, bool served, const std::vector<dou
   row.mode = track ? "track" : "min_consumption";
 
   const HousePlan guess = have_op_plan_ ? shiftPlan(last_op_plan_) : HousePlan{};
+  // A dispatch equal to one of the range's trajectories (the MPC often dispatches at a
+  // bound): that trajectory tracks it exactly and is already solved.
+  const bool range_solved = range.source == RangeSource::kSolved;
+  auto follows = [&](const std::vector<double>& bound) {
+    if (!track || bound.size() != check.ref_kw.size()) return false;
+    for (size_t j = 0; j < bound.size(); ++j)
+      if (std::abs(check.ref_kw[j] - bound[j]) > 1e-5) return false;
+    return true;
+  };
   Solved op;
-  if (!track && range.source == RangeSource::kSolved) {
+  if (range_solved && (follows(range.lower_kw) || follows(range.upper_kw))) {
+    const bool lower = follows(range.lower_kw);
+    op.ok = true;
+    op.status = lower ? range.lower_status : range.upper_status;
+    op.plan = lower ? range.lower_plan : range.upper_plan;
+    warm_op_ = NlpPoint{};
+  } else if (!track && range_solved) {
     // GEI_model with beta_GEI = 0 IS the lower-bound problem (same state, same forecast):
     // its solution from this step's range estimate is reused, not solved again.
     op.ok = true;
@@ -244,6 +260,12 @@ MeterSample GeiHouse::operate(SimSeconds t_k, bool served, const std::vector<dou
   if (op.ok) {
     out.plan = std::move(op.plan);
     out.source = OpSource::kSolved;
+  } else if (track && range_solved && !range.lower_plan.net_kw.empty() && !range.upper_plan.net_kw.empty()) {
+    // Tracking failed: of the two feasible trajectories, the one nearer the dispatch now.
+    const double ref = check.ref_kw.front();
+    const bool lower = std::abs(range.lower_plan.net_kw.front() - ref) <= std::abs(range.upper_plan.net_kw.front() - ref);
+    out.plan = lower ? range.lower_plan : range.upper_plan;
+    out.source = OpSource::kRangeTrajectory;
   } else {
     // Fallback: the previous plan shifted if it still fits the current state and
     // forecast, else the safe controller.
@@ -261,7 +283,7 @@ MeterSample GeiHouse::operate(SimSeconds t_k, bool served, const std::vector<dou
   const PlantStep st = plantStep(p_, state_, actualInputs(p_, d_, t_k, cfg_.dt_s, seed_), 0, firstCommand(out.plan));
   state_ = st.next;
   last_op_plan_ = out.plan;
-  have_op_plan_ = out.source == OpSource::kSolved;
+  have_op_plan_ = out.source == OpSource::kSolved || out.source == OpSource::kRangeTrajectory;
   out.p_kw = st.net_kw;
   out.q_kvar = st.q_kvar;
 

@@ -39,7 +39,9 @@ struct FlexRange {
   double solve_ms = 0.0;
 };
 
-enum class OpSource { kSolved, kPreviousShifted, kSafeController };
+// kRangeTrajectory: the tracking solve failed and the range's lower or upper trajectory
+// (whichever starts nearer the dispatch) is applied instead.
+enum class OpSource { kSolved, kRangeTrajectory, kPreviousShifted, kSafeController };
 const char* toString(OpSource s);
 
 struct DispatchCheck {

@@ -4,10 +4,10 @@
 TG returns, the islands merged through S7, the TG resynchronized through S14 after 11:45,
 zero limit violations and zero refused commands.
 
-    check_paper_narrative.py RUN_DIR      (e.g. the folder launch_scripts/demo.sh wrote)
+    check_paper_narrative.py [RUN_DIR]    (e.g. the folder launch_scripts/demo.sh wrote)
 
-With no argument it uses $GEI_E2E_RUN, and exits 77 (skipped) when that is unset: a full
-85-house MPC run takes about 20 minutes here, so CI does not make one.
+$GEI_E2E_RUN, when set, overrides RUN_DIR (to check another recorded run); with neither
+it exits 77 (skipped). ctest runs it on the run e2e_default_run records.
 """
 import csv
 import json
@@ -17,7 +17,7 @@ import sys
 
 
 def main():
-    arg = sys.argv[1] if len(sys.argv) > 1 else os.environ.get("GEI_E2E_RUN")
+    arg = os.environ.get("GEI_E2E_RUN") or (sys.argv[1] if len(sys.argv) > 1 else None)
     if not arg:
         print("SKIP: no run folder (set GEI_E2E_RUN=DIR or pass DIR)")
         return 77

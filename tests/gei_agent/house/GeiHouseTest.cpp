@@ -112,6 +112,10 @@ TEST(house_track, LowerUpperAndMidpointDispatchTracked) {
       ASSERT_EQ(m.source, OpSource::kSolved);
       EXPECT_EQ(m.log.mode, "track");
       expectPlanWithinLimits(h.params(), s0, m.plan, "track");
+      // A dispatch at a bound is that bound's trajectory, exactly, with no new solve.
+      if (which < 2) {
+        EXPECT_EQ(m.log.iterations, r.iterations) << "house " << id << " dispatch " << which;
+      }
       for (std::size_t j = 0; j < 12; ++j) {
         const double width = r.upper_kw[j] - r.lower_kw[j];
         const double frac = std::abs(m.plan.net_kw[j] - ref[j]) / width;
