@@ -91,11 +91,12 @@ struct MpcSpec {
   double rel_gap = 0.005;
   int threads = 2;
   // Constraint tightening against what the MPC's model does not see (lossless
-  // LinDist3Flow, forecast and tracking errors): the plan keeps RoCoF, nadir and QSS
-  // deviation within (1 - frequency_margin) of their limits and each GFM's apparent
-  // power within (1 - capacity_margin) of its rating. grid_sim checks the real limits.
+  // LinDist3Flow, forecast and tracking errors): the plan keeps RoCoF, nadir, QSS
+  // deviation and the frequency band within (1 - frequency_margin) of their limits and
+  // each GFM's apparent power within (1 - capacity_margin) of its rating. grid_sim checks
+  // the real limits.
   double frequency_margin = 0.15;
-  double capacity_margin = 0.05;
+  double capacity_margin = 0.10;
 };
 
 struct RuntimeSpec {

@@ -203,7 +203,8 @@ mpc:                      # the black-start MPC's solver (CBC)
   rel_gap: 0.005
   threads: 2
   frequency_margin: 0.15   # plan RoCoF, nadir, QSS within 85 % of the limits (model error)
-  capacity_margin: 0.05    # plan each GFM within 95 % of its rating
+  capacity_margin: 0.10    # plan each GFM phase within 90 % of its rating (LinDist3Flow ignores
+                           # losses and the mutual coupling that moves power between phases)
 
 runtime:
   startup_deadline_s: 90   # all participants ready

@@ -103,6 +103,10 @@ struct Gfm {
   double syn_max_hz = 0.5;
   double p_now_kw = 0.0;  // total over phases, present output
   double f_now_hz = 60.0;
+  // Absolute band for the transient after each step: the previous interval's frequency
+  // minus the nadir deviation stays inside it (wide open by default).
+  double f_min_hz = 0.0;
+  double f_max_hz = 1e6;
 };
 
 // Grid-following PV: injects only when its block is energized, up to forecast.

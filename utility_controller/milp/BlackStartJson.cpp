@@ -192,7 +192,8 @@ json snapshotToJson(const BlackStartInput& in) {
                     {"f_nom_hz", g.f_nom_hz}, {"v_ref_pu", g.v_ref_pu},
                     {"rocof_max_hz_per_s", g.rocof_max_hz_per_s}, {"nadir_max_dev_hz", g.nadir_max_dev_hz},
                     {"qss_max_dev_hz", g.qss_max_dev_hz}, {"syn_min_hz", g.syn_min_hz},
-                    {"syn_max_hz", g.syn_max_hz}, {"p_now_kw", g.p_now_kw}, {"f_now_hz", g.f_now_hz}});
+                    {"syn_max_hz", g.syn_max_hz}, {"p_now_kw", g.p_now_kw}, {"f_now_hz", g.f_now_hz},
+                    {"f_min_hz", g.f_min_hz}, {"f_max_hz", g.f_max_hz}});
   j["gfms"] = gfms;
   json pvs = json::array();
   for (const auto& p : in.pvs)
@@ -300,7 +301,8 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
     const auto& o = r.object(gj[i], p, {"name", "bus", "s_rated_kva", "e_max_kwh", "e_now_kwh", "h_s",
                                         "damping_pu", "droop_pu", "gamma", "f_nom_hz", "v_ref_pu",
                                         "rocof_max_hz_per_s", "nadir_max_dev_hz", "qss_max_dev_hz",
-                                        "syn_min_hz", "syn_max_hz", "p_now_kw", "f_now_hz"});
+                                        "syn_min_hz", "syn_max_hz", "p_now_kw", "f_now_hz", "f_min_hz",
+                                        "f_max_hz"});
     Gfm g;
     g.name = r.string(o, "name", p);
     g.bus = r.index(bus_names, o, "bus", p, "bus");
@@ -320,6 +322,8 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
     g.syn_max_hz = r.number(o, "syn_max_hz", p);
     g.p_now_kw = r.number(o, "p_now_kw", p);
     g.f_now_hz = r.number(o, "f_now_hz", p, g.f_nom_hz);
+    g.f_min_hz = r.number(o, "f_min_hz", p, g.f_min_hz);
+    g.f_max_hz = r.number(o, "f_max_hz", p, g.f_max_hz);
     in.gfms.push_back(g);
   }
   const auto& pj = r.array(j, "pvs", "snapshot");

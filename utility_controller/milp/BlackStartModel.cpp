@@ -873,6 +873,9 @@ class Builder {
 
   /// nad_frequency: df^nad = f* sum_p dP^ES / (S^rat (D + k^f)) (1 + gamma);
   /// nad_frequency_bound: -nadir_max <= df^nad <= nadir_max.
+  /// Not in the paper: the transient's extreme f_{k-1} - df^nad stays inside the absolute
+  /// band [f_min, f_max] (the relative bound alone lets a step that starts from a low QSS
+  /// dip below the band grid_sim checks).
   void nadFrequency() {
     for (std::size_t g = 0; g < in_.gfms.size(); ++g) {
       const auto& G = in_.gfms[g];
@@ -887,6 +890,20 @@ class Builder {
               Expr{}.add(ix().gfm[g].nadir[k], 1.0));
         rowGe(tag("nad_bound_lo", "gfm=" + G.name, k), -G.nadir_max_dev_hz,
               Expr{}.add(ix().gfm[g].nadir[k], 1.0));
+        if (G.f_min_hz > 0.0 || G.f_max_hz < 1e5) {
+          Expr band;
+          band.add(ix().gfm[g].nadir[k], -1.0);
+          // Now already outside the band (after a disturbance): no step further out.
+          double lo = G.f_min_hz, hi = G.f_max_hz;
+          if (k > 0) {
+            band.add(ix().gfm[g].f_hz[k - 1], 1.0);
+          } else {
+            band.add(G.f_now_hz);
+            lo = std::min(lo, G.f_now_hz);
+            hi = std::max(hi, G.f_now_hz);
+          }
+          row(tag("nad_band", "gfm=" + G.name, k), lo, hi, band);
+        }
       }
     }
   }

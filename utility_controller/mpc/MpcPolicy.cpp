@@ -111,6 +111,9 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     m.rocof_max_hz_per_s = f_keep * s_.limits.rocof_hz_per_s;
     m.nadir_max_dev_hz = f_keep * s_.limits.nadir_max_deviation_hz;
     m.qss_max_dev_hz = f_keep * s_.limits.qss_max_deviation_hz;
+    const double nom = 60.0;
+    m.f_min_hz = nom - f_keep * (nom - s_.limits.frequency_min_hz);
+    m.f_max_hz = nom + f_keep * (s_.limits.frequency_max_hz - nom);
     m.syn_min_hz = -s_.limits.qss_max_deviation_hz;
     m.syn_max_hz = s_.limits.qss_max_deviation_hz;
     m.p_now_kw = g < grid.gfms.size() ? grid.gfms[g].p_kw : 0.0;

@@ -141,3 +141,30 @@ TEST(milp_objective, BlockWeightEnergizesBlocksThatAddNoEnergy) {
 
 }  // namespace
 }  // namespace gei::milp
+
+namespace gei::milp {
+namespace {
+
+// The absolute frequency band: a step that starts from a low frequency may dip only to f_min.
+TEST(milp_margin, NadirStaysInsideTheAbsoluteBand) {
+  auto total = [](const BlackStartPlan& p, int k) {
+    return p.gfms[0].p_kw[0][k] + p.gfms[0].p_kw[1][k] + p.gfms[0].p_kw[2][k];
+  };
+  auto f = lineFeeder(0.1);
+  f.in.gfms[0].f_now_hz = 59.7;
+  const auto free = planStep(f.in);
+  ASSERT_EQ(free.outcome.status, SolveStatus::Optimal) << free.log.front();
+  f.in.gfms[0].f_min_hz = 59.5;
+  f.in.gfms[0].f_max_hz = 60.5;
+  const auto banded = planStep(f.in);
+  ASSERT_EQ(banded.outcome.status, SolveStatus::Optimal) << banded.log.front();
+  const auto& G = f.in.gfms[0];
+  const double per_kw = G.f_nom_hz * (1.0 + G.gamma) / (G.s_rated_kva * (G.damping_pu + G.droop_pu));
+  const double step_max = (59.7 - 59.5) / per_kw;  // kW the first interval may add
+  EXPECT_GT(total(free.plan, 0), step_max + 1.0);
+  EXPECT_LE(total(banded.plan, 0), step_max + 1e-4);  // state_tolerance on the k = 1 rows
+  EXPECT_GE(banded.plan.gfms[0].f_hz[0], 59.5 - 1e-9);
+}
+
+}  // namespace
+}  // namespace gei::milp
