@@ -365,43 +365,67 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
     }
   }
 
-  // The final solution with the simulated GFM outputs. Beside the TG a GFM follows
-  // (a P injection). In an island of GFMs every GFM forms its voltage: a balanced source
-  // at its v_ref, as the MILP models it (Drop_voltage), so the network, not an
-  // assumption, splits each phase's load and the reactive power among them; the angles
-  // of all but the slack are tuned until each delivers the P its VSG dynamics settled at.
-  std::vector<std::pair<size_t, double>> tuned;  // (index in `sources`, target kW)
-  for (auto& [isl, run] : runs)
+  // The final solution with the simulated GFM outputs. Beside the TG a GFM follows (a
+  // balanced P injection). In an island of several GFMs the largest forms the voltage and
+  // every GFM takes each phase's load in proportion to its rating (the per-phase droop
+  // of four-wire GFM inverters): the others are per-phase injections of
+  // that share of the island's per-phase supply, refined over a few solutions since the
+  // losses move with them. The MILP's per-phase cap on every GFM then holds for each.
+  struct Follower {
+    int g = -1;
+    double share = 0;      // of the island's P, by rating
+    double q_share = 0;    // of its Q, by rating
+    std::string slack;     // the island's voltage-forming GFM
+  };
+  std::vector<Follower> followers;
+  std::map<std::pair<int, int>, powerflow::Complex> follower_kva, follower_next;  // (gfm, phase)
+  for (auto& [isl, run] : runs) {
+    double s_total = 0;
+    for (int g : run.members) s_total += s_.gfms[g].s_rated_kva;
     for (size_t j = 0; j < run.members.size(); ++j) {
       const int g = run.members[j];
       if (run.tg) {
         setGfmInjection(g, run.sim.gfms[j].p_end_kw, 0.0);
       } else if (g != run.slack) {
-        setGfmInjection(g, 0.0, 0.0);
-        tuned.emplace_back(sources.size(), run.sim.gfms[j].p_end_kw);
-        sources.push_back({s_.gfms[g].name, s_.gfms[g].bus, s_.gfms[g].v_ref_pu, run.phase_deg});
+        const double q = run.q_total_kvar * s_.gfms[g].s_rated_kva / s_total;
+        setGfmInjection(g, run.sim.gfms[j].p_end_kw, q);
+        const auto& phases = feeder.bus(s_.gfms[g].bus).phases;
+        for (int ph : phases)
+          follower_kva[{g, ph}] = powerflow::Complex(run.sim.gfms[j].p_end_kw, q) / static_cast<double>(phases.size());
+        // Droops scale with ratings, so the VSG dynamics split P by rating too.
+        const double share = s_.gfms[g].s_rated_kva / s_total;
+        followers.push_back({g, share, share, s_.gfms[run.slack].name});
       }
     }
-  net_.setSources(sources);
+  }
   auto pf = solve();
-  // Secant on each tuned angle (P rises with it; the GFMs couple only weakly).
-  std::vector<double> prev_angle(tuned.size()), prev_err(tuned.size());
-  for (int it = 0; it < opt_.source_angle_iterations && !tuned.empty() && pf.converged(); ++it) {
-    bool done = true;
-    for (size_t t = 0; t < tuned.size(); ++t) {
-      auto& src = sources[tuned[t].first];
-      const double err = sourceKva(pf, src.name).real() - tuned[t].second;
-      if (std::abs(err) > opt_.source_p_tolerance_kw) done = false;
-      double next = src.angle_deg - 0.05 * (err > 0 ? 1.0 : -1.0);  // first probe
-      if (it > 0 && std::abs(err - prev_err[t]) > 1e-9)
-        next = src.angle_deg - err * (src.angle_deg - prev_angle[t]) / (err - prev_err[t]);
-      prev_angle[t] = src.angle_deg;
-      prev_err[t] = err;
-      src.angle_deg = std::clamp(next, prev_angle[t] - 10.0, prev_angle[t] + 10.0);
+  for (int it = 0; it < opt_.follower_iterations && !followers.empty() && pf.converged(); ++it) {
+    double worst = 0;
+    for (const auto& f : followers) {
+      const auto* src = pf.source(f.slack);
+      if (src == nullptr) continue;
+      // The island's per-phase supply: the slack's plus every follower's injection.
+      std::array<powerflow::Complex, 3> supply{};
+      for (size_t k = 0; k < src->phases.size() && k < src->s_kva.size(); ++k)
+        if (src->phases[k] >= 1 && src->phases[k] <= 3) supply[static_cast<size_t>(src->phases[k] - 1)] += src->s_kva[k];
+      for (const auto& o : followers)
+        if (o.slack == f.slack)
+          for (int ph = 1; ph <= 3; ++ph) supply[static_cast<size_t>(ph - 1)] += follower_kva[{o.g, ph}];
+      for (int ph : feeder.bus(s_.gfms[f.g].bus).phases) {
+        const auto& t = supply[static_cast<size_t>(ph - 1)];
+        const powerflow::Complex want(f.share * t.real(), f.q_share * t.imag());
+        worst = std::max(worst, std::abs(want - follower_kva[{f.g, ph}]));
+        follower_next[{f.g, ph}] = want;
+      }
     }
-    if (done) break;
-    net_.setSources(sources);
+    for (const auto& [key, v] : follower_next) {
+      follower_kva[key] = v;
+      net_.setPowerInjection(injectionId(s_.gfms[key.first]) + "." + std::to_string(key.second), s_.gfms[key.first].bus,
+                             key.second, v.real(), v.imag());
+    }
+    follower_next.clear();
     pf = solve();
+    if (worst < opt_.follower_tolerance_kva) break;
   }
   out.ac_converged = pf.converged();
   out.ac_iterations = pf.iterations;
@@ -475,7 +499,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
       }
       // Powers from the network solution.
       std::array<double, 3> p_ph{}, q_ph{};
-      if (pf.converged() && !run.tg && pf.source(spec.name) != nullptr) {
+      if (pf.converged() && g == run.slack && !run.tg) {
         const auto* src = pf.source(spec.name);
         if (src != nullptr) {
           r.p_kw = src->total_kva.real();
@@ -485,14 +509,23 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
             if (ph >= 1 && ph <= 3) p_ph[ph - 1] = src->s_kva[k].real(), q_ph[ph - 1] = src->s_kva[k].imag();
           }
         }
+      } else if (pf.converged() && !run.tg && follower_kva.count({g, feeder.bus(spec.bus).phases.front()})) {
+        r.p_kw = r.q_kvar = 0;
+        for (int ph : feeder.bus(spec.bus).phases) {
+          const auto v = follower_kva[{g, ph}];
+          p_ph[static_cast<size_t>(ph - 1)] = v.real();
+          q_ph[static_cast<size_t>(ph - 1)] = v.imag();
+          r.p_kw += v.real();
+          r.q_kvar += v.imag();
+        }
       } else {
-        double s_total = 0;
-        for (int m : run.members) s_total += s_.gfms[m].s_rated_kva;
         r.p_kw = gs.p_end_kw;
-        r.q_kvar = pf.converged() && !run.tg ? run.q_total_kvar * spec.s_rated_kva / s_total : 0.0;
+        r.q_kvar = 0.0;
         p_ph.fill(r.p_kw / 3.0);
-        q_ph.fill(r.q_kvar / 3.0);
+        q_ph.fill(0.0);
       }
+      r.p_phase_kw = p_ph;
+      r.q_phase_kvar = q_ph;
       const auto rating = interlocks::checkGfmRating(spec.name, p_ph, q_ph, spec.s_rated_kva);
       r.over_rating = !rating.accepted();
       if (r.over_rating) r.rating_reason = rating.reason;

@@ -22,6 +22,7 @@
 //     are switched off for a black start; 600 kvar at bus 83 would swamp a 24.5 kVA GFM).
 // Results of the interval are plain data (StepPhysics); a power flow that does not
 // converge is counted and reported with its reason, and the step carries no voltages.
+#include <array>
 #include <map>
 #include <optional>
 #include <string>
@@ -41,10 +42,10 @@ struct PhysicsOptions {
   // a real synchronizer nudges the incoming side so the angle comes into the window.
   double assist_slip_hz = 0.05;
   bool capacitors_in_service = false;
-  // Several GFMs in one island: secant iterations on their source angles, and how close
-  // each one's P must come to its dynamics' value (kW).
-  int source_angle_iterations = 12;
-  double source_p_tolerance_kw = 0.01;
+  // Several GFMs in one island: solutions refining the followers' per-phase shares, and
+  // the largest change (kVA) at which they stop.
+  int follower_iterations = 6;
+  double follower_tolerance_kva = 0.01;
   powerflow::PowerFlowOptions powerflow;
 };
 
@@ -76,6 +77,7 @@ struct GfmPhysics {
   double pred_qss_hz = 60;        // synchronization / merged droop QSS
   bool over_rating = false;
   std::string rating_reason;      // when over_rating
+  std::array<double, 3> p_phase_kw{}, q_phase_kvar{};  // per phase a, b, c (network solution)
 };
 
 struct NodePhysics {

@@ -15,6 +15,7 @@ namespace {
 struct PlanArgs {
   std::string snapshot, out, previous;
   double time_limit_s = -1.0, rel_gap = -1.0;
+  bool full_model = false;
   int threads = -1;
 };
 }  // namespace
@@ -28,12 +29,15 @@ void addPlanCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--time-limit", args->time_limit_s, "seconds (overrides the snapshot)");
   cmd->add_option("--gap", args->rel_gap, "relative gap (overrides the snapshot)");
   cmd->add_option("--threads", args->threads, "CBC threads (overrides the snapshot)");
+  cmd->add_flag("--full-model", args->full_model,
+                "solve the full MILP only (no block-level first pass), e.g. to compare the two");
   cmd->callback([args, &exit_code]() {
     try {
       BlackStartInput in = readSnapshot(args->snapshot);
       if (args->time_limit_s > 0) in.options.time_limit_s = args->time_limit_s;
       if (args->rel_gap >= 0) in.options.rel_gap = args->rel_gap;
       if (args->threads > 0) in.options.threads = args->threads;
+      if (args->full_model) in.options.block_first = false;
       std::unique_ptr<BlackStartPlan> previous;
       if (!args->previous.empty()) previous = std::make_unique<BlackStartPlan>(readPlan(args->previous));
       const StepResult r = planStep(in, previous.get());

@@ -204,6 +204,29 @@ TEST_F(physics_FeederPhysics, SynchronizerSeesTheIntervalsSettledFrequencies) {
   EXPECT_NE(phys.syncCheck(sw("S7"), topo).find("0.500"), std::string::npos);
 }
 
+TEST_F(physics_FeederPhysics, MergedGfmsShareEachPhaseByRating) {
+  FeederPhysics phys = FeederPhysics::fromScenario(s_);
+  Topology topo(s_);
+  twoIslands(topo);
+  ASSERT_TRUE(topo.pickUp({38, 90}).empty());
+  const Meter meter{{38, {6.0, 0.0}}, {90, {1.0, 0.0}}};  // unbalanced: single-phase houses
+  step(phys, topo, meter);
+  ASSERT_EQ(closeWith(topo, phys, "S7"), "");
+  const auto& r = step(phys, topo, meter);
+  ASSERT_TRUE(r.ac_converged) << r.ac_message;
+  const auto& a = r.gfms[0];
+  const auto& b = r.gfms[1];
+  const double share_a = s_.gfms[0].s_rated_kva / (s_.gfms[0].s_rated_kva + s_.gfms[1].s_rated_kva);
+  double spread = 0;
+  for (int ph = 0; ph < 3; ++ph) {
+    const double total = a.p_phase_kw[ph] + b.p_phase_kw[ph];
+    EXPECT_NEAR(a.p_phase_kw[ph], share_a * total, 0.02) << "phase " << ph;
+    spread = std::max(spread, std::abs(total - (a.p_kw + b.p_kw) / 3.0));
+  }
+  EXPECT_GT(spread, 0.5);  // the phases do differ: the sharing is per phase, not balanced
+  EXPECT_NEAR(a.p_phase_kw[0] + a.p_phase_kw[1] + a.p_phase_kw[2], a.p_kw, 1e-9);
+}
+
 TEST_F(physics_FeederPhysics, EqualFrequenciesNeedTheSynchronizerSlip) {
   // One step with BESS1 0.001 Hz fast leaves the islands ~36 deg apart; then both run at
   // exactly 60 Hz, so the angle never drifts into the 20 deg window by itself.

@@ -1,0 +1,63 @@
+#!/usr/bin/env python3
+"""The MPC's solver figures from recorded runs: model size, per-step solve time (median,
+max) and gap, read from each run's utility log and summary.json.
+
+    bench_mpc.py RUN_DIR [RUN_DIR ...]
+
+Each RUN_DIR is a folder run_scenario.sh wrote with the MPC controller. The solve time is
+the whole planStep (block-level MILP, network LP check, and the full MILP when it runs).
+"""
+import json
+import pathlib
+import re
+import statistics
+import sys
+
+LINE = re.compile(r"step (\d+) mpc: milp (\w+): rows (\d+), columns (\d+), integers (\d+), time ([0-9.e+-]+) s, "
+                  r"gap ([0-9.e+-]+) %")
+FULL = re.compile(r"step (\d+) mpc: milp start:")  # the full MILP ran (the network check failed)
+
+
+def summarize(run):
+    log = run / "logs" / "utility.log"
+    if not log.is_file():
+        raise SystemExit(f"bench_mpc.py: {log} not found (expected a run_scenario.sh folder)")
+    steps, full = {}, set()
+    for line in log.read_text().splitlines():
+        m = LINE.search(line)
+        if m:
+            steps[int(m.group(1))] = dict(status=m.group(2), rows=int(m.group(3)), columns=int(m.group(4)),
+                                          integers=int(m.group(5)), time_s=float(m.group(6)),
+                                          gap=float(m.group(7)))
+        f = FULL.search(line)
+        if f:
+            full.add(int(f.group(1)))
+    if not steps:
+        raise SystemExit(f"bench_mpc.py: no MPC solve lines in {log} (was the controller the MPC?)")
+    s = json.loads((run / "summary.json").read_text()) if (run / "summary.json").is_file() else {}
+    times = [v["time_s"] for v in steps.values()]
+    gaps = [v["gap"] for v in steps.values()]
+    first = steps[min(steps)]
+    return dict(run=run.name, penetration=s.get("penetration"), gei_houses=s.get("gei_houses"),
+                rows=first["rows"], columns=first["columns"], integers=max(v["integers"] for v in steps.values()),
+                solves=len(steps), median_s=statistics.median(times), max_s=max(times),
+                gap_max_pct=max(gaps), gap_final_pct=steps[max(steps)]["gap"],
+                full_milp_steps=len(full), wall_s=s.get("wall_s"))
+
+
+def main():
+    if len(sys.argv) < 2 or sys.argv[1] in ("-h", "--help"):
+        print(__doc__.strip())
+        return 0 if len(sys.argv) >= 2 else 2
+    rows = [summarize(pathlib.Path(a)) for a in sys.argv[1:]]
+    print(f"{'run':28s} {'GEI %':>6s} {'rows':>6s} {'cols':>6s} {'ints':>5s} {'solves':>6s} "
+          f"{'median s':>8s} {'max s':>6s} {'max gap %':>9s} {'final gap %':>11s} {'full MILP':>9s} {'wall s':>7s}")
+    for r in rows:
+        print(f"{r['run'][:28]:28s} {r['penetration'] or 0:6.0f} {r['rows']:6d} {r['columns']:6d} {r['integers']:5d} "
+              f"{r['solves']:6d} {r['median_s']:8.2f} {r['max_s']:6.2f} {r['gap_max_pct']:9.3f} "
+              f"{r['gap_final_pct']:11.3f} {r['full_milp_steps']:9d} {r['wall_s'] or 0:7.0f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
