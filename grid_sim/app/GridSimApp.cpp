@@ -16,6 +16,7 @@
 #include "grid_sim/app/Recorder.h"
 #include "grid_sim/app/RunSummary.h"
 #include "common/io/CsvWriter.h"
+#include "grid_sim/core/MeterCheck.h"
 #include "grid_sim/core/Topology.h"
 #include "grid_sim/physics/FeederPhysics.h"
 #include "idl/GeiTopicsPubSubTypes.h"
@@ -119,9 +120,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
         log_->debug("ignored StepDone {} step {} phase {}", d.participant(), d.step(), d.phase());
     }
     for (auto& m : meter_in.takeAll()) {
-      if (s.house(m.house_id()) == nullptr || !std::isfinite(m.p_kw()) || !std::isfinite(m.q_kvar())) {
-        log_->warn("MeterReading rejected (house {}, step {}): unknown house or non-finite value",
-                   m.house_id(), m.step());
+      if (const auto why = meterReadingProblem(s, m.house_id(), m.step(), m.p_kw(), m.q_kvar()); !why.empty()) {
+        log_->warn("rejected: {}", why);
         continue;
       }
       record(m.step()).meter[m.house_id()] = m;

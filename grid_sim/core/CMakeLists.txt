@@ -1,1 +1,1 @@
-gei_library(gei_gridcore SOURCES Topology.cpp DEPS gei_scenario)
+gei_library(gei_gridcore SOURCES Topology.cpp MeterCheck.cpp DEPS gei_scenario)
