@@ -95,7 +95,7 @@ struct MpcSpec {
   // deviation and the frequency band within (1 - frequency_margin) of their limits and
   // each GFM's apparent power within (1 - capacity_margin) of its rating. grid_sim checks
   // the real limits.
-  double frequency_margin = 0.15;
+  double frequency_margin = 0.25;
   double capacity_margin = 0.10;
 };
 

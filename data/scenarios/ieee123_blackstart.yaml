@@ -202,7 +202,8 @@ mpc:                      # the black-start MPC's solver (CBC)
   time_limit_s: 45         # per step; the incumbent is kept when it is reached
   rel_gap: 0.005
   threads: 2
-  frequency_margin: 0.15   # plan RoCoF, nadir, QSS within 85 % of the limits (model error)
+  frequency_margin: 0.25   # plan RoCoF, nadir, QSS and the band within 75 % of the limits: the
+                           # realized steps ran up to 6 % above plan (AC losses, house tracking)
   capacity_margin: 0.10    # plan each GFM phase within 90 % of its rating (LinDist3Flow ignores
                            # losses and the mutual coupling that moves power between phases)
 
