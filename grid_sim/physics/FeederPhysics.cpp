@@ -494,8 +494,12 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
         r.pred_rocof_hz_s = 0;
       } else {
         r.pred_rocof_hz_s = dynamics::rocofHzPerS(r.dp_kw, params);
-        r.pred_nadir_hz = r.f_start_hz + dynamics::nadirDeviationHz(r.dp_kw, params);
+        // A reference step moves the frequency through the same response as a load step.
+        r.pred_nadir_hz = r.f_start_hz + dynamics::nadirDeviationHz(r.dp_kw, params) +
+                          (1.0 + dynamics::nadirFactorGamma(params)) * r.shift_step_hz;
         r.pred_qss_hz = dynamics::mergedQssFrequencyHz(run.units, run.demand_kw);
+        // The simulated extreme on the side the combined step goes.
+        r.sim_nadir_hz = r.pred_nadir_hz <= r.f_start_hz ? sim.f_min_hz : sim.f_max_hz;
       }
       // Powers from the network solution.
       std::array<double, 3> p_ph{}, q_ph{};

@@ -107,6 +107,7 @@ struct Gfm {
   // minus the nadir deviation stays inside it (wide open by default).
   double f_min_hz = 0.0;
   double f_max_hz = 1e6;
+  double shift_now_hz = 0.0;  // the frequency reference shift applied now
 };
 
 // Grid-following PV: injects only when its block is energized, up to forecast.

@@ -193,7 +193,7 @@ json snapshotToJson(const BlackStartInput& in) {
                     {"rocof_max_hz_per_s", g.rocof_max_hz_per_s}, {"nadir_max_dev_hz", g.nadir_max_dev_hz},
                     {"qss_max_dev_hz", g.qss_max_dev_hz}, {"syn_min_hz", g.syn_min_hz},
                     {"syn_max_hz", g.syn_max_hz}, {"p_now_kw", g.p_now_kw}, {"f_now_hz", g.f_now_hz},
-                    {"f_min_hz", g.f_min_hz}, {"f_max_hz", g.f_max_hz}});
+                    {"f_min_hz", g.f_min_hz}, {"f_max_hz", g.f_max_hz}, {"shift_now_hz", g.shift_now_hz}});
   j["gfms"] = gfms;
   json pvs = json::array();
   for (const auto& p : in.pvs)
@@ -302,7 +302,7 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
                                         "damping_pu", "droop_pu", "gamma", "f_nom_hz", "v_ref_pu",
                                         "rocof_max_hz_per_s", "nadir_max_dev_hz", "qss_max_dev_hz",
                                         "syn_min_hz", "syn_max_hz", "p_now_kw", "f_now_hz", "f_min_hz",
-                                        "f_max_hz"});
+                                        "f_max_hz", "shift_now_hz"});
     Gfm g;
     g.name = r.string(o, "name", p);
     g.bus = r.index(bus_names, o, "bus", p, "bus");
@@ -324,6 +324,7 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
     g.f_now_hz = r.number(o, "f_now_hz", p, g.f_nom_hz);
     g.f_min_hz = r.number(o, "f_min_hz", p, g.f_min_hz);
     g.f_max_hz = r.number(o, "f_max_hz", p, g.f_max_hz);
+    g.shift_now_hz = r.number(o, "shift_now_hz", p, g.shift_now_hz);
     in.gfms.push_back(g);
   }
   const auto& pj = r.array(j, "pvs", "snapshot");

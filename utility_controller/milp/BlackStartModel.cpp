@@ -873,9 +873,12 @@ class Builder {
 
   /// nad_frequency: df^nad = f* sum_p dP^ES / (S^rat (D + k^f)) (1 + gamma);
   /// nad_frequency_bound: -nadir_max <= df^nad <= nadir_max.
-  /// Not in the paper: the transient's extreme f_{k-1} - df^nad stays inside the absolute
-  /// band [f_min, f_max] (the relative bound alone lets a step that starts from a low QSS
-  /// dip below the band grid_sim checks).
+  /// Not in the paper: the transient's extreme f_{k-1} - df^nad + (1 + gamma) d(shift)
+  /// stays inside the absolute band [f_min, f_max] (the relative bound alone lets a step
+  /// that starts from a low QSS dip below the band grid_sim checks). A step of the
+  /// frequency reference moves the frequency through the same second-order response as
+  /// a load step, so its overshoot factor is the same (grid_sim's simulation agrees
+  /// within a few per cent).
   void nadFrequency() {
     for (std::size_t g = 0; g < in_.gfms.size(); ++g) {
       const auto& G = in_.gfms[g];
@@ -893,6 +896,9 @@ class Builder {
         if (G.f_min_hz > 0.0 || G.f_max_hz < 1e5) {
           Expr band;
           band.add(ix().gfm[g].nadir[k], -1.0);
+          band.add(ix().gfm[g].shift_eff_hz[k], 1.0 + G.gamma);
+          if (k > 0) band.add(ix().gfm[g].shift_eff_hz[k - 1], -(1.0 + G.gamma));
+          else band.add(-(1.0 + G.gamma) * G.shift_now_hz);
           // Now already outside the band (after a disturbance): no step further out.
           double lo = G.f_min_hz, hi = G.f_max_hz;
           if (k > 0) {

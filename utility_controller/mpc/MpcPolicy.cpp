@@ -114,6 +114,9 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     const double nom = 60.0;
     m.f_min_hz = nom - f_keep * (nom - s_.limits.frequency_min_hz);
     m.f_max_hz = nom + f_keep * (s_.limits.frequency_max_hz - nom);
+    if (previous_)  // grid_sim keeps the last plan's shift until a new plan changes it
+      for (const auto& pg : previous_->gfms)
+        if (pg.name == spec.name && !pg.shift_hz.empty()) m.shift_now_hz = pg.shift_hz.front();
     m.syn_min_hz = -s_.limits.qss_max_deviation_hz;
     m.syn_max_hz = s_.limits.qss_max_deviation_hz;
     m.p_now_kw = g < grid.gfms.size() ? grid.gfms[g].p_kw : 0.0;

@@ -156,6 +156,7 @@ TEST(milp_margin, NadirStaysInsideTheAbsoluteBand) {
   ASSERT_EQ(free.outcome.status, SolveStatus::Optimal) << free.log.front();
   f.in.gfms[0].f_min_hz = 59.5;
   f.in.gfms[0].f_max_hz = 60.5;
+  f.in.gfms[0].syn_min_hz = f.in.gfms[0].syn_max_hz = 0.0;  // no shift to lift the frequency
   const auto banded = planStep(f.in);
   ASSERT_EQ(banded.outcome.status, SolveStatus::Optimal) << banded.log.front();
   const auto& G = f.in.gfms[0];
@@ -164,6 +165,16 @@ TEST(milp_margin, NadirStaysInsideTheAbsoluteBand) {
   EXPECT_GT(total(free.plan, 0), step_max + 1.0);
   EXPECT_LE(total(banded.plan, 0), step_max + 1e-4);  // state_tolerance on the k = 1 rows
   EXPECT_GE(banded.plan.gfms[0].f_hz[0], 59.5 - 1e-9);
+
+  // A shift may lift it: the band then holds with the shift's step counted.
+  f.in.gfms[0].syn_min_hz = -0.5;
+  f.in.gfms[0].syn_max_hz = 0.5;
+  const auto shifted = planStep(f.in);
+  ASSERT_EQ(shifted.outcome.status, SolveStatus::Optimal) << shifted.log.front();
+  const double dip = shifted.plan.gfms[0].nadir_dev_hz[0];
+  const double lift = (1.0 + G.gamma) * shifted.plan.gfms[0].shift_hz[0];
+  EXPECT_GE(59.7 - dip + lift, 59.5 - 1e-6);
+  EXPECT_GT(total(shifted.plan, 0), step_max + 1.0);  // the shift bought a larger step
 }
 
 }  // namespace
