@@ -96,7 +96,7 @@ struct MpcSpec {
   // each GFM's apparent power within (1 - capacity_margin) of its rating. grid_sim checks
   // the real limits.
   double frequency_margin = 0.25;
-  double capacity_margin = 0.10;
+  double capacity_margin = 0.15;
 };
 
 struct RuntimeSpec {

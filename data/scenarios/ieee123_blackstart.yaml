@@ -204,7 +204,7 @@ mpc:                      # the black-start MPC's solver (CBC)
   threads: 2
   frequency_margin: 0.25   # plan RoCoF, nadir, QSS and the band within 75 % of the limits: the
                            # realized steps ran up to 6 % above plan (AC losses, house tracking)
-  capacity_margin: 0.10    # plan each GFM phase within 90 % of its rating (LinDist3Flow ignores
+  capacity_margin: 0.15    # plan each GFM phase within 85 % of its rating (LinDist3Flow ignores
                            # losses and the mutual coupling that moves power between phases)
 
 runtime:

@@ -149,6 +149,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
 
     const auto snapshot = toSnapshot(scenario_, grid_by_step[k]);
     const auto t0 = steady_clock::now();
+    const double inputs_ms = duration<double, std::milli>(t0 - phase3_since).count();
     auto plan = policy_(snapshot, ranges, pv_forecast_(snapshot.time_s));
     plan.solve_s = duration<double>(steady_clock::now() - t0).count();
 
@@ -191,9 +192,11 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       d.p_ref_kw(d.served() ? it->second : std::vector<double>(scenario_.horizon, 0.0));
       dispatch_out.write(d);
     }
-    log_->info("step {} {}: {} switch commands, {} houses served, solve {:.3f} s{}", k,
-               formatClock(snapshot.time_s), plan.close_switches.size(), plan.served_houses.size(),
-               plan.solve_s, plan.fallback ? " (FALLBACK plan)" : "");
+    log_->info("step {} {}: {} switch commands, {} houses served, solve {:.3f} s, inputs after {:.0f} ms, "
+               "published after {:.0f} ms{}",
+               k, formatClock(snapshot.time_s), plan.close_switches.size(), plan.served_houses.size(), plan.solve_s,
+               inputs_ms, duration<double, std::milli>(steady_clock::now() - phase3_since).count(),
+               plan.fallback ? " (FALLBACK plan)" : "");
     done_out.write(k, 3, ok, plan.fallback ? "fallback plan" : "");
     planned = k;
     planning_started = false;
