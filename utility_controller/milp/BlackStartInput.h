@@ -153,8 +153,9 @@ struct Options {
   // Two-stage solve: the block-level model (BlockReduction.h) first, its decisions then
   // checked on the full network by an LP; the full MILP only when that check fails.
   bool block_first = true;
-  // The network-checked plan is used when its gap against the block-level bound (a
-  // valid bound for the full model) is at most this; otherwise the full MILP runs.
+  // The network-checked plan is used when the full network costs at most this fraction
+  // of its objective against the block-level plan; otherwise the full MILP runs. Its gap
+  // is reported against the block-level bound (a valid bound for the full model).
   double accept_gap = 0.05;
 };
 

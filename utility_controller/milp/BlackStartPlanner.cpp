@@ -1,5 +1,6 @@
 #include "utility_controller/milp/BlackStartPlanner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <unordered_map>
@@ -92,7 +93,11 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
       // The block-level bound holds for the full model (it is a relaxation of it).
       const double bound = std::max(stage1.best_bound, obj);
       const double gap = std::abs(bound - obj) / std::max(1e-9, std::abs(obj));
-      if (v.max_abs <= solveOptionsFrom(in.options).feasibility_tol && gap <= in.options.accept_gap) {
+      // What the network costs decides: the full MILP sees the same decisions and could
+      // only win that back (the block level's own gap is about its bound, not the network).
+      const double network_cost = stage1.objective - obj;
+      if (v.max_abs <= solveOptionsFrom(in.options).feasibility_tol &&
+          network_cost <= in.options.accept_gap * std::max(1e-9, std::abs(obj))) {
         SolveOutcome o = stage1;
         o.x = std::move(x);
         o.objective = obj;
@@ -104,7 +109,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
         o.best_bound = bound;
         o.gap = gap;
         if (gap <= in.options.rel_gap) o.status = SolveStatus::Optimal;
-        else if (o.status == SolveStatus::Optimal) o.status = SolveStatus::Feasible;
+        else if (o.status == SolveStatus::Optimal) o.status = SolveStatus::Feasible;  // else TimeLimit stays
         o.time_s = elapsed();
         r.outcome = std::move(o);
         r.log.insert(r.log.begin(), describe(r.outcome) + " (block-level decisions; the full network costs " +
@@ -113,8 +118,8 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
         return r;
       }
       r.log.push_back(x.empty() ? "network LP check: infeasible with the block-level decisions; solving the full model"
-                                : "network LP check: the full network costs " +
-                                      std::to_string(stage1.objective - obj) + " kWh, above the accepted gap; solving the full model");
+                                : "network LP check: the full network costs " + std::to_string(network_cost) +
+                                      " kWh, more than accept_gap of the objective; solving the full model");
       extra.emplace_back("block-level decisions", std::move(fixed));
     }
   }
@@ -122,7 +127,10 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   Candidates candidates = constructiveStarts(in, model, previous);
   for (auto& c : extra) candidates.push_back(std::move(c));
   const MipStart start = bestStart(model.milp, std::move(candidates), r.log, "milp");
-  r.outcome = solveWithCbc(model.milp, solveOptionsFrom(in.options), start);
+  // The step's time limit covers both stages; the full model keeps at least a quarter of it.
+  SolveOptions full_options = solveOptionsFrom(in.options);
+  full_options.time_limit_s = std::max(0.25 * in.options.time_limit_s, in.options.time_limit_s - elapsed());
+  r.outcome = solveWithCbc(model.milp, full_options, start);
   r.outcome.time_s = elapsed();
   r.log.insert(r.log.begin(), describe(r.outcome));
   if (r.outcome.hasSolution()) {
