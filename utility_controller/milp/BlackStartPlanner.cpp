@@ -82,7 +82,10 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
     const BlackStartModel reduced_model = buildBlackStartModel(reduced_in);
     const MipStart start = bestStart(reduced_model.milp, constructiveStarts(reduced_in, reduced_model, previous), r.log,
                                      "block-level milp");
-    const SolveOutcome stage1 = solveWithCbc(reduced_model.milp, solveOptionsFrom(in.options), start);
+    // Stage 1 gets 60 % of the step's time limit, so that a full solve still fits in it.
+    SolveOptions stage1_options = solveOptionsFrom(in.options);
+    stage1_options.time_limit_s = 0.6 * in.options.time_limit_s;
+    const SolveOutcome stage1 = solveWithCbc(reduced_model.milp, stage1_options, start);
     r.log.push_back("block-level " + describe(stage1));
     if (stage1.hasSolution()) {
       // Stage 2: its decisions fixed in the full model, the LP over the network.
