@@ -133,6 +133,8 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
+        <!-- 85 writes in one burst: sent by Fast DDS's thread, not inside write() -->
+        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
