@@ -48,9 +48,7 @@ double reactiveKvar(const HouseParams& p, double load_kw, double hvac_kw) {
   return tan_phi * (load_kw + hvac_kw);
 }
 
-double geiMeterReactiveKvar(const HouseParams& p, double load_kw, double hvac_kw, double net_kw, double pv_kw,
-                            double battery_kw) {
-  (void)net_kw;  // the target is q = 0 whatever the net power
+double geiMeterReactiveKvar(const HouseParams& p, double load_kw, double hvac_kw, double pv_kw, double battery_kw) {
   const double q_load = reactiveKvar(p, load_kw, hvac_kw);
   auto headroom = [](double s_kva, double p_kw) { return std::sqrt(std::max(0.0, s_kva * s_kva - p_kw * p_kw)); };
   const double max_battery_kw = std::max(p.battery_charge_max_kw, p.battery_discharge_max_kw);

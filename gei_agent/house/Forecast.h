@@ -44,7 +44,6 @@ double reactiveKvar(const HouseParams& p, double load_kw, double hvac_kw);
 // load would still draw its load's full reactive power from the grid-forming sources,
 // whose few kVA then go to reactive power the utility cannot see (measured: 48 kvar of
 // the two GFMs' 49 kVA at 100 % GEI).
-double geiMeterReactiveKvar(const HouseParams& p, double load_kw, double hvac_kw, double net_kw, double pv_kw,
-                            double battery_kw);
+double geiMeterReactiveKvar(const HouseParams& p, double load_kw, double hvac_kw, double pv_kw, double battery_kw);
 
 }  // namespace gei::house

@@ -84,7 +84,7 @@ PlantStep plantStep(const HouseParams& p, const HouseState& s0, const HorizonInp
   out.pv_kw = in.pv_kw[j] * std::clamp(cmd.pv_factor, 0.5, 1.0);
   out.load_kw = in.load_kw[j] * std::clamp(cmd.load_factor, 0.5, 1.0);
   out.net_kw = pc - pd - out.pv_kw + out.load_kw + out.hvac_kw;
-  out.q_kvar = geiMeterReactiveKvar(p, out.load_kw, out.hvac_kw, out.net_kw, out.pv_kw, pc - pd);
+  out.q_kvar = geiMeterReactiveKvar(p, out.load_kw, out.hvac_kw, out.pv_kw, pc - pd);
   return out;
 }
 

@@ -373,8 +373,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
   // losses move with them. The MILP's per-phase cap on every GFM then holds for each.
   struct Follower {
     int g = -1;
-    double share = 0;      // of the island's P, by rating
-    double q_share = 0;    // of its Q, by rating
+    double share = 0;      // of the island's P and Q, by rating
     std::string slack;     // the island's voltage-forming GFM
   };
   std::vector<Follower> followers;
@@ -394,7 +393,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
           follower_kva[{g, ph}] = powerflow::Complex(run.sim.gfms[j].p_end_kw, q) / static_cast<double>(phases.size());
         // Droops scale with ratings, so the VSG dynamics split P by rating too.
         const double share = s_.gfms[g].s_rated_kva / s_total;
-        followers.push_back({g, share, share, s_.gfms[run.slack].name});
+        followers.push_back({g, share, s_.gfms[run.slack].name});
       }
     }
   }
@@ -413,7 +412,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
           for (int ph = 1; ph <= 3; ++ph) supply[static_cast<size_t>(ph - 1)] += follower_kva[{o.g, ph}];
       for (int ph : feeder.bus(s_.gfms[f.g].bus).phases) {
         const auto& t = supply[static_cast<size_t>(ph - 1)];
-        const powerflow::Complex want(f.share * t.real(), f.q_share * t.imag());
+        const powerflow::Complex want = f.share * t;
         worst = std::max(worst, std::abs(want - follower_kva[{f.g, ph}]));
         follower_next[{f.g, ph}] = want;
       }

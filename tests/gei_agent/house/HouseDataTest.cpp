@@ -138,13 +138,12 @@ TEST(house_forecast, ActualDiffersFromForecastDeterministically) {
 TEST(HouseData, GeiMeterHoldsUnityPowerFactorWithinInverterHeadroom) {
   HouseParams p;  // PV 6 kW, battery 5 kW, pf 0.95
   // The inverters supply the load's reactive power: the meter shows none.
-  const double net = 3.0 + 1.0 - 2.0 + 0.5;  // load + hvac - pv + battery charge
-  EXPECT_NEAR(geiMeterReactiveKvar(p, 3.0, 1.0, net, 2.0, 0.5), 0.0, 1e-12);
-  EXPECT_NEAR(geiMeterReactiveKvar(p, 1.0, 0.0, -3.0, 4.0, 0.0), 0.0, 1e-12);
+  EXPECT_NEAR(geiMeterReactiveKvar(p, 3.0, 1.0, 2.0, 0.5), 0.0, 1e-12);
+  EXPECT_NEAR(geiMeterReactiveKvar(p, 1.0, 0.0, 4.0, 0.0), 0.0, 1e-12);
   // Inverters at their kVA (PV 6 of 6 kW, battery 5 of 5 kW): no headroom, the load's q shows.
-  EXPECT_NEAR(geiMeterReactiveKvar(p, 12.0, 3.0, 12.0 + 3.0 - 6.0 - 5.0, 6.0, -5.0), reactiveKvar(p, 12.0, 3.0),
+  EXPECT_NEAR(geiMeterReactiveKvar(p, 12.0, 3.0, 6.0, -5.0), reactiveKvar(p, 12.0, 3.0),
               1e-12);
   // Partly limited: the inverters give exactly their headroom.
-  const double q = geiMeterReactiveKvar(p, 12.0, 3.0, 12.0 + 3.0 - 5.9 - 5.0, 5.9, -5.0);
+  const double q = geiMeterReactiveKvar(p, 12.0, 3.0, 5.9, -5.0);
   EXPECT_NEAR(reactiveKvar(p, 12.0, 3.0) - q, std::sqrt(36.0 - 5.9 * 5.9), 1e-9);
 }
