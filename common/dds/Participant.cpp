@@ -17,6 +17,7 @@ namespace gei::dds {
 using namespace eprosima::fastdds::dds;
 
 namespace {
+const std::string kParticipantProfile = "gei_participant";
 // Profiles are process-wide in Fast DDS; load the file once.
 void loadProfilesOnce(const std::string& file) {
   static std::mutex mutex;
@@ -70,7 +71,12 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
   }();
   (void)types_registered;
   auto* factory = DomainParticipantFactory::get_instance();
-  DomainParticipantQos qos = factory->get_default_participant_qos();
+  // By name: the factory's default QoS ignores the file's default profile (builtin UDP+SHM).
+  DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(kParticipantProfile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("DDS QoS file '" + options.qos_file + "' has no participant profile '" +
+                             kParticipantProfile + "'");
+  }
   qos.name(options.name);
   if (const char* ds = std::getenv("GEI_DISCOVERY_SERVER"); ds != nullptr && *ds != 0) {
     useDiscoveryServer(qos, ds);

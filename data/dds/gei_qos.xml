@@ -3,8 +3,11 @@
      late joiners get the last sample; liveliness (lease 6 s) lets a reader notice a dead
      writer; keyed topics allow 512 instances (one per house: the default of 10 breaks them).
      Transport: UDPv4 only (shared memory leaves files in /dev/shm after a crash and was slow
-     and flaky at 90 participants, notes/toolchain.md). Discovery: simple by default; the
-     launcher sets ROS_DISCOVERY_SERVER to make every participant a Discovery Server client. -->
+     and flaky at 90 participants, notes/toolchain.md); data sharing is off for the same
+     reason (its segments also stay in /dev/shm). Discovery: simple by default; the
+     launcher sets GEI_DISCOVERY_SERVER to make every participant a Discovery Server client.
+     Participants are created from the profile "gei_participant" by name (Fast DDS 2.9 does
+     not make is_default_profile the default QoS when the file is loaded at run time). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
@@ -28,6 +31,7 @@
     </participant>
     <data_writer profile_name="SimClock.writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -45,6 +49,7 @@
     </data_writer>
     <data_reader profile_name="SimClock.reader">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
@@ -62,6 +67,7 @@
     </data_reader>
     <data_writer profile_name="MeterStatus.writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -79,6 +85,7 @@
     </data_writer>
     <data_reader profile_name="MeterStatus.reader">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
@@ -96,6 +103,7 @@
     </data_reader>
     <data_writer profile_name="FlexibilityRange.writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -113,6 +121,7 @@
     </data_writer>
     <data_reader profile_name="FlexibilityRange.reader">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
@@ -130,6 +139,7 @@
     </data_reader>
     <data_writer profile_name="DispatchSignal.writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -149,6 +159,7 @@
     </data_writer>
     <data_reader profile_name="DispatchSignal.reader">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
@@ -166,6 +177,7 @@
     </data_reader>
     <data_writer profile_name="MeterReading.writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -183,6 +195,7 @@
     </data_writer>
     <data_reader profile_name="MeterReading.reader">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
@@ -200,6 +213,7 @@
     </data_reader>
     <data_writer profile_name="ControlPlan.writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -217,6 +231,7 @@
     </data_writer>
     <data_reader profile_name="ControlPlan.reader">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
@@ -234,6 +249,7 @@
     </data_reader>
     <data_writer profile_name="GridState.writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -251,6 +267,7 @@
     </data_writer>
     <data_reader profile_name="GridState.reader">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
@@ -268,6 +285,7 @@
     </data_reader>
     <data_writer profile_name="StepDone.writer">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -285,6 +303,7 @@
     </data_writer>
     <data_reader profile_name="StepDone.reader">
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
