@@ -1,11 +1,13 @@
 // Per-house solve time of the GEI house model: each step solves the upper bound, the
 // lower bound and the tracking operation (dispatch = midpoint of the range, so all three
 // problems run every step). 85 houses (the IEEE 123 load buses), 16 steps 09:00-12:45.
+// Usage: bench_house [DATA_DIR] [N_HOUSES]
 // Prints wall and CPU time per house per step (median, 95th percentile, max), the Ipopt
 // iterations and the fallbacks. Figures only; nothing is asserted.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <vector>
 
@@ -28,6 +30,12 @@ double pct(std::vector<double> v, double q) {
 
 int main(int argc, char** argv) {
   const std::string data = argc > 1 ? argv[1] : "data";
+  // Optional second argument: only the first N houses (quick comparisons of solver options).
+  const int max_houses = argc > 2 ? std::atoi(argv[2]) : 1000;
+  if (max_houses <= 0) {
+    std::fprintf(stderr, "bench_house: the house count '%s' is not a positive integer\n", argv[2]);
+    return 2;
+  }
   const int buses[] = {1,  2,  4,  5,  6,  7,  9,  10, 11, 12, 16, 17,  19,  20,  22,  24,  28,  29, 30, 31, 32, 33,
                        34, 35, 37, 38, 39, 41, 42, 43, 45, 46, 47, 48,  49,  50,  51,  52,  53,  55, 56, 58, 59, 60,
                        62, 63, 64, 65, 66, 68, 69, 70, 71, 73, 74, 75,  76,  77,  79,  80,  82,  83, 84, 85, 86, 87,
@@ -36,6 +44,7 @@ int main(int argc, char** argv) {
   std::vector<double> wall_ms, cpu_ms, range_cpu_ms, op_cpu_ms, iters;
   int range_fallbacks = 0, op_fallbacks = 0, n_houses = 0;
   for (int id : buses) {
+    if (n_houses == max_houses) break;
     ++n_houses;
     GeiHouse house(drawHouseParams(1, id), day, 1);
     for (gei::SimSeconds t = 9 * 3600; t <= 12 * 3600 + 45 * 60; t += 900) {

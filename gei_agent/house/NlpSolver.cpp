@@ -1,5 +1,7 @@
 #include "gei_agent/house/NlpSolver.h"
 
+#include "gei_agent/house/CoarseRusage.h"
+
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
@@ -130,6 +132,7 @@ struct NlpSolver::Impl {
 };
 
 NlpSolver::NlpSolver(NlpOptions opt) : impl_(std::make_unique<Impl>()) {
+  (void)kernelRusageCalls();  // links CoarseRusage.cpp: Ipopt's timing at 1 ms resolution
   try {
     impl_->app = IpoptApplicationFactory();
     auto o = impl_->app->Options();
@@ -148,7 +151,8 @@ NlpSolver::NlpSolver(NlpOptions opt) : impl_(std::make_unique<Impl>()) {
     o->SetStringValue("hessian_approximation", "exact");
     o->SetStringValue("mu_strategy", opt.mu_strategy);
     o->SetStringValue("mu_oracle", opt.mu_oracle);
-    impl_->ok = impl_->app->Initialize() == Ipopt::Solve_Succeeded;
+    // No options file: an ipopt.opt in the working directory must not change the houses' solves.
+    impl_->ok = impl_->app->Initialize(std::string()) == Ipopt::Solve_Succeeded;
     if (!impl_->ok) impl_->init_message = "Ipopt initialization failed";
   } catch (const std::exception& e) {
     impl_->ok = false;
