@@ -49,8 +49,8 @@ csv="$out/sweep.csv"
 rm -f "$csv"
 n=$(( ${#pen_list[@]} * ${#seed_list[@]} * ${#ctl_list[@]} ))
 i=0; failed=0; t_start=$SECONDS
-child=""
-trap 'echo "sweep.sh: interrupted" >&2; [[ -n "$child" ]] && kill -TERM "$child" 2>/dev/null; wait; exit 130' INT TERM
+child=""; progress=""
+trap 'echo "sweep.sh: interrupted" >&2; [[ -n "$child" ]] && kill -TERM "$child" 2>/dev/null; [[ -n "$progress" ]] && kill -TERM "$progress" 2>/dev/null; wait; exit 130' INT TERM
 fmt() { printf "%d:%02d" $(( $1 / 60 )) $(( $1 % 60 )); }
 echo "sweep: $n runs ($(basename "$scenario"); penetrations $pens; seeds $seeds; controllers $controllers) into $out"
 for c in "${ctl_list[@]}"; do
@@ -71,11 +71,16 @@ for c in "${ctl_list[@]}"; do
       "$root/launch_scripts/run_scenario.sh" "$variant" --out "$run_dir" --controller "$c" --domain "$domain" \
         > "$run_dir/run_scenario.out" 2>&1 &
       child=$!
+      # Progress in the background too: a foreground pipeline would hold off the TERM/INT
+      # trap until the run ended; `wait` lets the trap stop the run at once.
+      progress=""
       if (( step_progress )); then
-        $py "$root/launch_scripts/progress.py" "$run_dir" --pid "$child" --interval 2 | sed 's/^/    /'
+        $py "$root/launch_scripts/progress.py" "$run_dir" --pid "$child" --interval 2 > >(sed 's/^/    /') &
+        progress=$!
       fi
       wait "$child"; rc=$?
-      child=""
+      [[ -n "$progress" ]] && wait "$progress"
+      child=""; progress=""
       cp "$variant" "$run_dir/scenario.yaml"
       $py "$root/launch_scripts/sweep_collect.py" row "$csv" "$run_dir" "$p" "$c" "$s" "$rc" | sed 's/^/    /'
       if [[ $rc -ne 0 ]]; then
