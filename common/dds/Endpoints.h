@@ -15,13 +15,27 @@
 
 namespace gei::dds {
 
+// Filtered readers one writer serves writer-side (one per house, as the keyed topics' 512
+// instances in gei_qos.xml).
+constexpr std::size_t kMaxReaderFilters = 512;
+
 template <class PubSubType>
 class Writer {
+  using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+
  public:
   using Sample = typename PubSubType::type;
   Writer(Participant& p, const std::string& topic_name) : participant_(p) {
     auto& topic = p.template topic<PubSubType>(topic_name);
-    writer_ = p.publisher().create_datawriter_with_profile(&topic, topic_name + ".writer");
+    eprosima::fastdds::dds::DataWriterQos qos;
+    if (p.publisher().get_datawriter_qos_from_profile(topic_name + ".writer", qos) != ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("DDS QoS file has no profile '" + topic_name + ".writer'");
+    // Writer-side content filtering for every house reader: Fast DDS keeps at most 32 remote
+    // filters by default (not settable in its XML) and sends everything to the others,
+    // which then filter on receipt: 53 houses were getting all 85 dispatch signals.
+    qos.writer_resource_limits().reader_filters_allocation =
+        eprosima::fastrtps::ResourceLimitedContainerConfig(0, kMaxReaderFilters, 16);
+    writer_ = p.publisher().create_datawriter(&topic, qos);
     if (writer_ == nullptr) throw std::runtime_error("cannot create DDS writer for " + topic_name);
   }
   ~Writer() { participant_.publisher().delete_datawriter(writer_); }

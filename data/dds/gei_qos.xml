@@ -1,7 +1,11 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!-- QoS of every topic (DESIGN.md). State topics are reliable and transient-local so that
      late joiners get the last sample; liveliness (lease 6 s) lets a reader notice a dead
-     writer; keyed topics allow 512 instances (one per house: the default of 10 breaks them).
+     writer, on the topics whose readers act on it (those grid_sim and the utility write);
+     the houses' own writers (FlexibilityRange, MeterReading, StepDone) announce none: a
+     missing house is found by the step barrier's deadline, and 85 participants asserting
+     liveliness to 86 others every 2 s were 3,700 datagrams/s and most of the idle CPU.
+     Keyed topics allow 512 instances (one per house: the default of 10 breaks them).
      Transport: UDPv4 only (shared memory leaves files in /dev/shm after a crash and was slow
      and flaky at 90 participants, notes/toolchain.md); data sharing is off for the same
      reason (its segments also stay in /dev/shm). Discovery: simple by default; the
@@ -15,6 +19,11 @@
         <transport_id>gei_udp</transport_id>
         <type>UDPv4</type>
         <maxInitialPeersRange>4</maxInitialPeersRange>
+        <!-- 85 houses answer a phase at once: with the kernel's default 208 KiB each small
+             datagram costs ~2 KiB of buffer and grid_sim's socket overflowed (RcvbufErrors),
+             leaving the losses to reliable repair. 4 MiB is this machine's rmem_max. -->
+        <receiveBufferSize>4194304</receiveBufferSize>
+        <sendBufferSize>4194304</sendBufferSize>
       </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="gei_participant" is_default_profile="true">
@@ -106,7 +115,6 @@
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
@@ -124,7 +132,6 @@
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
@@ -180,7 +187,6 @@
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
@@ -198,7 +204,6 @@
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
@@ -288,7 +293,6 @@
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
@@ -306,7 +310,6 @@
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
