@@ -157,6 +157,11 @@ struct Options {
   // of its objective against the block-level plan; otherwise the full MILP runs. Its gap
   // is reported against the block-level bound (a valid bound for the full model).
   double accept_gap = 0.05;
+  // The full MILP is started only with at least this much of the step's time limit left:
+  // CBC's root on the full model (LP, cuts) does not look at the clock and took 10-30 s,
+  // so a shorter run overran the step and returned its start. With less time left the
+  // best network-checked start is the plan.
+  double min_full_milp_s = 15.0;
 };
 
 struct BlackStartInput {

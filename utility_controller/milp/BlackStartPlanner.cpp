@@ -23,23 +23,30 @@ namespace {
 
 using Candidates = std::vector<std::pair<std::string, MipStart>>;
 
+// A MIP start with its fixed-integer LP solution (x empty when none was feasible).
+struct CheckedStart {
+  MipStart start;
+  std::vector<double> x;
+  double objective = -kInf;
+};
+
 // Candidate MIP starts, each checked by its fixed-integer LP; the best one goes to CBC,
 // so that a time limit always leaves an incumbent.
-MipStart bestStart(const MilpModel& model, Candidates candidates, std::vector<std::string>& log,
-                   const std::string& what) {
-  MipStart start;
-  double best = -kInf;
+CheckedStart bestStart(const MilpModel& model, Candidates candidates, std::vector<std::string>& log,
+                       const std::string& what) {
+  CheckedStart best;
   std::string chosen = "none feasible";
   for (auto& [name, cand] : candidates) {
-    double obj = 0.0;
-    if (evaluateStart(model, cand, obj) && obj > best + 1e-9) {
-      best = obj;
-      start = std::move(cand);
+    std::vector<double> x = fixedIntegerSolution(model, cand);
+    if (x.empty()) continue;
+    const double obj = model.objective(x);
+    if (obj > best.objective + 1e-9) {
+      best = {std::move(cand), std::move(x), obj};
       chosen = name;
     }
   }
-  log.push_back(what + " start: " + chosen + (start.empty() ? "" : ", objective " + std::to_string(best)));
-  return start;
+  log.push_back(what + " start: " + chosen + (best.x.empty() ? "" : ", objective " + std::to_string(best.objective)));
+  return best;
 }
 
 Candidates constructiveStarts(const BlackStartInput& in, const BlackStartModel& model,
@@ -67,6 +74,22 @@ MipStart integersByName(const MilpModel& from, const std::vector<double>& x, con
   return out;
 }
 
+// The outcome of a point found outside CBC (a network-checked start): its size, check,
+// objective and gap against `bound` (a valid bound for the model).
+SolveOutcome outcomeOfPoint(const MilpModel& model, std::vector<double> x, const Violation& v, double bound) {
+  SolveOutcome o;
+  o.objective = model.objective(x);
+  o.x = std::move(x);
+  o.max_violation = v.max_abs;
+  o.worst_row = v.where;
+  o.rows = static_cast<int>(model.rows.size());
+  o.columns = static_cast<int>(model.columns.size());
+  o.integers = model.numIntegers();
+  o.best_bound = std::max(bound, o.objective);
+  o.gap = std::abs(o.best_bound - o.objective) / std::max(1e-9, std::abs(o.objective));
+  return o;
+}
+
 }  // namespace
 
 StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
@@ -75,43 +98,36 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   auto elapsed = [&t0]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   const BlackStartModel model = buildBlackStartModel(in);
   Candidates extra;  // starts for the full model found by the reduced pass
+  double block_bound = kInf;  // the block level's bound: valid for the full model
 
   if (in.options.block_first) {
     // Stage 1: the block-level model (same decisions, no voltage rows).
     const BlackStartInput reduced_in = collapseToBlocks(in);
     const BlackStartModel reduced_model = buildBlackStartModel(reduced_in);
     const MipStart start = bestStart(reduced_model.milp, constructiveStarts(reduced_in, reduced_model, previous), r.log,
-                                     "block-level milp");
+                                     "block-level milp").start;
     // Stage 1 gets 60 % of the step's time limit, so that a full solve still fits in it.
     SolveOptions stage1_options = solveOptionsFrom(in.options);
     stage1_options.time_limit_s = 0.6 * in.options.time_limit_s;
     const SolveOutcome stage1 = solveWithCbc(reduced_model.milp, stage1_options, start);
     r.log.push_back("block-level " + describe(stage1));
+    if (stage1.status != SolveStatus::Error) block_bound = stage1.best_bound;
     if (stage1.hasSolution()) {
       // Stage 2: its decisions fixed in the full model, the LP over the network.
       MipStart fixed = integersByName(reduced_model.milp, stage1.x, model.milp);
       std::vector<double> x = fixedIntegerSolution(model.milp, fixed);
       const Violation v = x.empty() ? Violation{kInf, "fixed-integer LP infeasible"} : model.milp.check(x);
       const double obj = x.empty() ? -kInf : model.milp.objective(x);
-      // The block-level bound holds for the full model (it is a relaxation of it).
-      const double bound = std::max(stage1.best_bound, obj);
-      const double gap = std::abs(bound - obj) / std::max(1e-9, std::abs(obj));
       // What the network costs decides: the full MILP sees the same decisions and could
       // only win that back (the block level's own gap is about its bound, not the network).
       const double network_cost = stage1.objective - obj;
       if (v.max_abs <= solveOptionsFrom(in.options).feasibility_tol &&
           network_cost <= in.options.accept_gap * std::max(1e-9, std::abs(obj))) {
-        SolveOutcome o = stage1;
-        o.x = std::move(x);
-        o.objective = obj;
-        o.max_violation = v.max_abs;
-        o.worst_row = v.where;
-        o.rows = static_cast<int>(model.milp.rows.size());
-        o.columns = static_cast<int>(model.milp.columns.size());
-        o.integers = model.milp.numIntegers();
-        o.best_bound = bound;
-        o.gap = gap;
-        if (gap <= in.options.rel_gap) o.status = SolveStatus::Optimal;
+        SolveOutcome o = outcomeOfPoint(model.milp, std::move(x), v, stage1.best_bound);
+        o.status = stage1.status;
+        o.nodes = stage1.nodes;
+        o.used_start = stage1.used_start;
+        if (o.gap <= in.options.rel_gap) o.status = SolveStatus::Optimal;
         else if (o.status == SolveStatus::Optimal) o.status = SolveStatus::Feasible;  // else TimeLimit stays
         o.time_s = elapsed();
         r.outcome = std::move(o);
@@ -127,12 +143,41 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
     }
   }
 
-  Candidates candidates = constructiveStarts(in, model, previous);
-  for (auto& c : extra) candidates.push_back(std::move(c));
-  const MipStart start = bestStart(model.milp, std::move(candidates), r.log, "milp");
-  // The step's time limit covers both stages; the full model keeps at least a quarter of it.
+  // Starts for the full model. After the block level: its decisions and the shifted plan
+  // (each check is an LP over the whole network, seconds at 23k rows), the constructive
+  // ones only when neither is feasible.
+  Candidates first = std::move(extra);
+  if (first.empty()) {
+    first = constructiveStarts(in, model, previous);
+  } else if (previous != nullptr) {
+    first.emplace_back("shifted previous plan", shiftedStart(in, model, *previous));
+  }
+  CheckedStart best = bestStart(model.milp, std::move(first), r.log, "milp");
+  if (best.x.empty() && in.options.block_first) {
+    Candidates more;
+    more.emplace_back("greedy energization", greedyStart(in, model));
+    more.emplace_back("hold present state", holdStart(in, model));
+    best = bestStart(model.milp, std::move(more), r.log, "milp");
+  }
+  const double left = in.options.time_limit_s - elapsed();
+  const Violation best_v = best.x.empty() ? Violation{kInf, "none"} : model.milp.check(best.x);
+  if (left < in.options.min_full_milp_s && best_v.max_abs <= solveOptionsFrom(in.options).feasibility_tol) {
+    // Too little time for the full MILP's root: the best checked start is the plan.
+    SolveOutcome o = outcomeOfPoint(model.milp, std::move(best.x), best_v, block_bound);
+    o.status = SolveStatus::TimeLimit;
+    o.used_start = true;
+    o.time_s = elapsed();
+    o.message = "full MILP not started: " + std::to_string(left) + " s left";
+    r.outcome = std::move(o);
+    r.log.insert(r.log.begin(), describe(r.outcome) + " (best checked start: " + std::to_string(left) +
+                                    " s left of the step's limit, less than min_full_milp_s)");
+    r.plan = extractPlan(in, model, r.outcome);
+    return r;
+  }
+  const MipStart start = std::move(best.start);
+  // The step's time limit covers both stages.
   SolveOptions full_options = solveOptionsFrom(in.options);
-  full_options.time_limit_s = std::max(0.25 * in.options.time_limit_s, in.options.time_limit_s - elapsed());
+  full_options.time_limit_s = std::max(in.options.min_full_milp_s, left);
   r.outcome = solveWithCbc(model.milp, full_options, start);
   r.outcome.time_s = elapsed();
   r.log.insert(r.log.begin(), describe(r.outcome));

@@ -173,7 +173,13 @@ SolveOutcome solveWithCbc(const MilpModel& model, const SolveOptions& opt,
   // start, solve without preprocessing.
   bool preprocess = opt.preprocess && start.empty();
   for (int attempt = 0; attempt < 2; ++attempt) {
-    RawResult r = runCbc(model, opt, preprocess, start);
+    // A re-solve gets what is left of the limit (at least a quarter of it), not all again.
+    SolveOptions attempt_opt = opt;
+    if (attempt > 0)
+      attempt_opt.time_limit_s = std::max(0.25 * opt.time_limit_s,
+                                          opt.time_limit_s - std::chrono::duration<double>(
+                                                                 std::chrono::steady_clock::now() - t0).count());
+    RawResult r = runCbc(model, attempt_opt, preprocess, start);
     o.nodes += r.nodes;
     o.used_start = r.used_start;
     if (!r.ok) {

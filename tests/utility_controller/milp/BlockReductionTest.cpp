@@ -93,6 +93,24 @@ TEST(milp_two_stage, AcceptedPlanReportsItsGapAgainstTheBlockBound) {
   EXPECT_EQ(two.outcome.status, SolveStatus::Feasible);
 }
 
+TEST(milp_two_stage, WithoutTimeForTheFullMilpTheBestCheckedStartIsThePlan) {
+  auto f = lineFeeder(100.0);  // the network check fails: the full MILP would run
+  f.in.options.min_full_milp_s = 1e6;  // ... but never has the time
+  const auto r = planStep(f.in);
+  ASSERT_TRUE(r.outcome.hasSolution()) << r.log.front();
+  EXPECT_EQ(r.outcome.status, SolveStatus::TimeLimit);
+  EXPECT_TRUE(logMentions(r, "less than min_full_milp_s")) << r.log.front();
+  EXPECT_EQ(r.outcome.nodes, 0);
+  // Still a plan of the full model: feasible, with the block level's bound.
+  EXPECT_LE(r.outcome.max_violation, 1e-5);
+  f.in.options.block_first = false;
+  f.in.options.min_full_milp_s = 0.0;
+  const auto full = planStep(f.in);
+  EXPECT_LE(r.outcome.objective, full.outcome.objective + 1e-6);
+  EXPECT_GE(r.outcome.best_bound, full.outcome.objective - 1e-6);
+  EXPECT_EQ(r.plan.source, PlanSource::Milp);
+}
+
 }  // namespace
 }  // namespace gei::milp
 
