@@ -75,7 +75,7 @@ for c in "${ctl_list[@]}"; do
       # trap until the run ended; `wait` lets the trap stop the run at once.
       progress=""
       if (( step_progress )); then
-        $py "$root/launch_scripts/progress.py" "$run_dir" --pid "$child" --interval 2 > >(sed 's/^/    /') &
+        $py "$root/launch_scripts/progress.py" "$run_dir" --pid "$child" --interval 2 > >(sed -u 's/^/    /') &
         progress=$!
       fi
       wait "$child"; rc=$?

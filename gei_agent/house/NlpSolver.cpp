@@ -129,6 +129,7 @@ struct NlpSolver::Impl {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
   bool ok = false;
   std::string init_message;
+  std::string mu_strategy;  // of cold starts
 };
 
 NlpSolver::NlpSolver(NlpOptions opt) : impl_(std::make_unique<Impl>()) {
@@ -150,6 +151,7 @@ NlpSolver::NlpSolver(NlpOptions opt) : impl_(std::make_unique<Impl>()) {
     o->SetIntegerValue("mumps_mem_percent", 100);
     o->SetStringValue("hessian_approximation", "exact");
     o->SetStringValue("mu_strategy", opt.mu_strategy);
+    impl_->mu_strategy = opt.mu_strategy;
     o->SetStringValue("mu_oracle", opt.mu_oracle);
     // No options file: an ipopt.opt in the working directory must not change the houses' solves.
     impl_->ok = impl_->app->Initialize(std::string()) == Ipopt::Solve_Succeeded;
@@ -194,7 +196,11 @@ NlpResult NlpSolver::solve(const NlpModel& model, const NlpPoint& start) {
       o->SetNumericValue("warm_start_slack_bound_frac", push);
       o->SetNumericValue("warm_start_mult_bound_push", push);
       o->SetNumericValue("mu_init", mu0);
+      // From a warm start the monotone barrier update needs no more iterations than the
+      // adaptive one and skips its quality-function probes: 53 -> 42-49 ms per house-step.
+      o->SetStringValue("mu_strategy", "monotone");
     } else {
+      o->SetStringValue("mu_strategy", impl_->mu_strategy);
       o->SetStringValue("warm_start_init_point", "no");
       o->SetNumericValue("mu_init", 0.1);
     }
