@@ -5,7 +5,9 @@ max) and gap, read from each run's utility log and summary.json.
     bench_mpc.py RUN_DIR [RUN_DIR ...]
 
 Each RUN_DIR is a folder run_scenario.sh wrote with the MPC controller. The solve time is
-the whole planStep (block-level MILP, network LP check, and the full MILP when it runs).
+the whole planStep (block-level MILP, network LP check, and the full MILP when it runs;
+"start kept": steps where too little time was left for it and the best checked start was
+the plan).
 """
 import json
 import pathlib
@@ -15,14 +17,16 @@ import sys
 
 LINE = re.compile(r"step (\d+) mpc: milp (\w+): rows (\d+), columns (\d+), integers (\d+), time ([0-9.e+-]+) s, "
                   r"gap ([0-9.e+-]+) %")
-FULL = re.compile(r"step (\d+) mpc: milp start:")  # the full MILP ran (the network check failed)
+FULL = re.compile(r"step (\d+) mpc: milp start:")  # the network check failed: the full model's turn
+# ... but too little of the step's limit was left for the full MILP: the best start is the plan
+SKIPPED = re.compile(r"step (\d+) mpc: milp \w+: .*less than min_full_milp_s")
 
 
 def summarize(run):
     log = run / "logs" / "utility.log"
     if not log.is_file():
         raise SystemExit(f"bench_mpc.py: {log} not found (expected a run_scenario.sh folder)")
-    steps, full = {}, set()
+    steps, full, skipped = {}, set(), set()
     for line in log.read_text().splitlines():
         m = LINE.search(line)
         if m:
@@ -32,6 +36,9 @@ def summarize(run):
         f = FULL.search(line)
         if f:
             full.add(int(f.group(1)))
+        k = SKIPPED.search(line)
+        if k:
+            skipped.add(int(k.group(1)))
     if not steps:
         raise SystemExit(f"bench_mpc.py: no MPC solve lines in {log} (was the controller the MPC?)")
     s = json.loads((run / "summary.json").read_text()) if (run / "summary.json").is_file() else {}
@@ -42,7 +49,7 @@ def summarize(run):
                 rows=first["rows"], columns=first["columns"], integers=max(v["integers"] for v in steps.values()),
                 solves=len(steps), median_s=statistics.median(times), max_s=max(times),
                 gap_max_pct=max(gaps), gap_final_pct=steps[max(steps)]["gap"],
-                full_milp_steps=len(full), wall_s=s.get("wall_s"))
+                full_milp_steps=len(full - skipped), start_kept_steps=len(skipped), wall_s=s.get("wall_s"))
 
 
 def main():
@@ -51,11 +58,11 @@ def main():
         return 0 if len(sys.argv) >= 2 else 2
     rows = [summarize(pathlib.Path(a)) for a in sys.argv[1:]]
     print(f"{'run':28s} {'GEI %':>6s} {'rows':>6s} {'cols':>6s} {'ints':>5s} {'solves':>6s} "
-          f"{'median s':>8s} {'max s':>6s} {'max gap %':>9s} {'final gap %':>11s} {'full MILP':>9s} {'wall s':>7s}")
+          f"{'median s':>8s} {'max s':>6s} {'max gap %':>9s} {'final gap %':>11s} {'full MILP':>9s} {'start kept':>10s} {'wall s':>7s}")
     for r in rows:
         print(f"{r['run'][:28]:28s} {r['penetration'] or 0:6.0f} {r['rows']:6d} {r['columns']:6d} {r['integers']:5d} "
               f"{r['solves']:6d} {r['median_s']:8.2f} {r['max_s']:6.2f} {r['gap_max_pct']:9.3f} "
-              f"{r['gap_final_pct']:11.3f} {r['full_milp_steps']:9d} {r['wall_s'] or 0:7.0f}")
+              f"{r['gap_final_pct']:11.3f} {r['full_milp_steps']:9d} {r['start_kept_steps']:10d} {r['wall_s'] or 0:7.0f}")
     return 0
 
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/dds/HouseIdFilter.h"
 #include "common/dds/Participant.h"
 
 namespace gei::dds {
@@ -92,16 +93,15 @@ class Reader {
 
  protected:
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
-  // With a filter expression, the reader sees only the samples that pass it.
-  Reader(Participant& p, const std::string& topic_name, const std::string* filter_key_field,
-         const std::string& filter_value = "")
+  // With a house id, the reader sees only that house's samples (HouseIdFilter.h).
+  Reader(Participant& p, const std::string& topic_name, const int* house_id)
       : participant_(p) {
     auto& topic = p.template topic<PubSubType>(topic_name);
     eprosima::fastdds::dds::TopicDescription* description = &topic;
-    if (filter_key_field != nullptr) {
+    if (house_id != nullptr) {
       filtered_ = p.domain().create_contentfilteredtopic(
-          topic_name + "_" + *filter_key_field + "_" + filter_value, &topic,
-          *filter_key_field + " = %0", {filter_value});
+          topic_name + "_house_" + std::to_string(*house_id), &topic, HouseIdFilterFactory::kExpression,
+          {std::to_string(*house_id)}, HouseIdFilterFactory::kClassName);
       if (filtered_ == nullptr) {
         throw std::runtime_error("cannot create content filter on " + topic_name);
       }
@@ -129,8 +129,7 @@ class HouseReader : private Reader<PubSubType> {
  public:
   using Sample = typename PubSubType::type;
   HouseReader(Participant& p, const std::string& topic_name, int house_id)
-      : Reader<PubSubType>(p, topic_name, &kKeyField, std::to_string(house_id)),
-        house_id_(house_id) {}
+      : Reader<PubSubType>(p, topic_name, &house_id), house_id_(house_id) {}
   std::vector<Sample> takeAll() {
     auto all = Reader<PubSubType>::takeAll();
     std::erase_if(all, [this](const Sample& s) { return s.house_id() != house_id_; });
@@ -141,7 +140,6 @@ class HouseReader : private Reader<PubSubType> {
   int houseId() const { return house_id_; }
 
  private:
-  static inline const std::string kKeyField = "house_id";
   int house_id_;
 };
 

@@ -97,7 +97,8 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&t0]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   const BlackStartModel model = buildBlackStartModel(in);
-  Candidates extra;  // starts for the full model found by the reduced pass
+  CheckedStart from_blocks;  // the block level's decisions with their network LP, if feasible
+  bool block_stage_ran = false;
   double block_bound = kInf;  // the block level's bound: valid for the full model
 
   if (in.options.block_first) {
@@ -110,6 +111,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
     SolveOptions stage1_options = solveOptionsFrom(in.options);
     stage1_options.time_limit_s = 0.6 * in.options.time_limit_s;
     const SolveOutcome stage1 = solveWithCbc(reduced_model.milp, stage1_options, start);
+    block_stage_ran = true;
     r.log.push_back("block-level " + describe(stage1));
     if (stage1.status != SolveStatus::Error) block_bound = stage1.best_bound;
     if (stage1.hasSolution()) {
@@ -139,21 +141,25 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
       r.log.push_back(x.empty() ? "network LP check: infeasible with the block-level decisions; solving the full model"
                                 : "network LP check: the full network costs " + std::to_string(network_cost) +
                                       " kWh, more than accept_gap of the objective; solving the full model");
-      extra.emplace_back("block-level decisions", std::move(fixed));
+      if (!x.empty()) from_blocks = {std::move(fixed), std::move(x), obj};
     }
   }
 
-  // Starts for the full model. After the block level: its decisions and the shifted plan
-  // (each check is an LP over the whole network, seconds at 23k rows), the constructive
-  // ones only when neither is feasible.
-  Candidates first = std::move(extra);
-  if (first.empty()) {
+  // Starts for the full model. After the block level: its decisions (already checked by
+  // the network LP) and the shifted plan (each check is an LP over the whole network,
+  // seconds at 23k rows); the constructive ones only when neither is feasible.
+  Candidates first;
+  if (!block_stage_ran) {
     first = constructiveStarts(in, model, previous);
   } else if (previous != nullptr) {
     first.emplace_back("shifted previous plan", shiftedStart(in, model, *previous));
   }
   CheckedStart best = bestStart(model.milp, std::move(first), r.log, "milp");
-  if (best.x.empty() && in.options.block_first) {
+  if (!from_blocks.x.empty() && from_blocks.objective > best.objective + 1e-9) {
+    best = std::move(from_blocks);
+    r.log.push_back("milp start: block-level decisions, objective " + std::to_string(best.objective));
+  }
+  if (best.x.empty() && block_stage_ran) {
     Candidates more;
     more.emplace_back("greedy energization", greedyStart(in, model));
     more.emplace_back("hold present state", holdStart(in, model));
