@@ -5,6 +5,9 @@
      the houses' own writers (FlexibilityRange, MeterReading, StepDone) announce none: a
      missing house is found by the step barrier's deadline, and 85 participants asserting
      liveliness to 86 others every 2 s were 3,700 datagrams/s and most of the idle CPU.
+     Positive acknowledgements are off everywhere (readers still NACK what they miss, at
+     the writer's heartbeat): each sample to 85 houses brought 85 ACKNACK datagrams, and a
+     system call costs tens of microseconds in this VM (barriers 38/69/38 -> 32/57/25 ms).
      Keyed topics allow 512 instances (one per house: the default of 10 breaks them).
      Transport: UDPv4 only (shared memory leaves files in /dev/shm after a crash and was slow
      and flaky at 90 participants, notes/toolchain.md); data sharing is off for the same
@@ -41,6 +44,7 @@
     <data_writer profile_name="SimClock.writer">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -59,6 +63,7 @@
     <data_reader profile_name="SimClock.reader">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
@@ -77,6 +82,7 @@
     <data_writer profile_name="MeterStatus.writer">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -95,6 +101,7 @@
     <data_reader profile_name="MeterStatus.reader">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
@@ -113,6 +120,7 @@
     <data_writer profile_name="FlexibilityRange.writer">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -130,6 +138,7 @@
     <data_reader profile_name="FlexibilityRange.reader">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -147,6 +156,7 @@
     <data_writer profile_name="DispatchSignal.writer">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -167,6 +177,7 @@
     <data_reader profile_name="DispatchSignal.reader">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
@@ -185,6 +196,7 @@
     <data_writer profile_name="MeterReading.writer">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -202,6 +214,7 @@
     <data_reader profile_name="MeterReading.reader">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -219,6 +232,7 @@
     <data_writer profile_name="ControlPlan.writer">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -237,6 +251,7 @@
     <data_reader profile_name="ControlPlan.reader">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
@@ -255,6 +270,7 @@
     <data_writer profile_name="GridState.writer">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
@@ -273,6 +289,7 @@
     <data_reader profile_name="GridState.reader">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
@@ -291,6 +308,7 @@
     <data_writer profile_name="StepDone.writer">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
@@ -308,6 +326,7 @@
     <data_reader profile_name="StepDone.reader">
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
