@@ -111,6 +111,14 @@ TEST(milp_two_stage, WithoutTimeForTheFullMilpTheBestCheckedStartIsThePlan) {
   EXPECT_EQ(r.plan.source, PlanSource::Milp);
 }
 
+TEST(milp_two_stage, NegativeMinFullMilpTimeIsRejected) {
+  auto f = lineFeeder(0.1);
+  f.in.options.min_full_milp_s = -1.0;
+  const auto problems = validate(f.in);
+  ASSERT_FALSE(problems.empty());
+  EXPECT_NE(problems.front().find("min_full_milp_s"), std::string::npos) << problems.front();
+}
+
 }  // namespace
 }  // namespace gei::milp
 
