@@ -97,8 +97,8 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&t0]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   const BlackStartModel model = buildBlackStartModel(in);
+  const SolveOptions base_options = solveOptionsFrom(in.options);
   CheckedStart from_blocks;  // the block level's decisions with their network LP, if feasible
-  bool block_stage_ran = false;
   double block_bound = kInf;  // the block level's bound: valid for the full model
 
   if (in.options.block_first) {
@@ -108,10 +108,9 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
     const MipStart start = bestStart(reduced_model.milp, constructiveStarts(reduced_in, reduced_model, previous), r.log,
                                      "block-level milp").start;
     // Stage 1 gets 60 % of the step's time limit, so that a full solve still fits in it.
-    SolveOptions stage1_options = solveOptionsFrom(in.options);
+    SolveOptions stage1_options = base_options;
     stage1_options.time_limit_s = 0.6 * in.options.time_limit_s;
     const SolveOutcome stage1 = solveWithCbc(reduced_model.milp, stage1_options, start);
-    block_stage_ran = true;
     r.log.push_back("block-level " + describe(stage1));
     if (stage1.status != SolveStatus::Error) block_bound = stage1.best_bound;
     if (stage1.hasSolution()) {
@@ -123,7 +122,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
       // What the network costs decides: the full MILP sees the same decisions and could
       // only win that back (the block level's own gap is about its bound, not the network).
       const double network_cost = stage1.objective - obj;
-      if (v.max_abs <= solveOptionsFrom(in.options).feasibility_tol &&
+      if (v.max_abs <= base_options.feasibility_tol &&
           network_cost <= in.options.accept_gap * std::max(1e-9, std::abs(obj))) {
         SolveOutcome o = outcomeOfPoint(model.milp, std::move(x), v, stage1.best_bound);
         o.status = stage1.status;
@@ -149,7 +148,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   // the network LP) and the shifted plan (each check is an LP over the whole network,
   // seconds at 23k rows); the constructive ones only when neither is feasible.
   Candidates first;
-  if (!block_stage_ran) {
+  if (!in.options.block_first) {
     first = constructiveStarts(in, model, previous);
   } else if (previous != nullptr) {
     first.emplace_back("shifted previous plan", shiftedStart(in, model, *previous));
@@ -159,7 +158,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
     best = std::move(from_blocks);
     r.log.push_back("milp start: block-level decisions, objective " + std::to_string(best.objective));
   }
-  if (best.x.empty() && block_stage_ran) {
+  if (best.x.empty() && in.options.block_first) {
     Candidates more;
     more.emplace_back("greedy energization", greedyStart(in, model));
     more.emplace_back("hold present state", holdStart(in, model));
@@ -167,7 +166,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   }
   const double left = in.options.time_limit_s - elapsed();
   const Violation best_v = best.x.empty() ? Violation{kInf, "none"} : model.milp.check(best.x);
-  if (left < in.options.min_full_milp_s && best_v.max_abs <= solveOptionsFrom(in.options).feasibility_tol) {
+  if (left < in.options.min_full_milp_s && best_v.max_abs <= base_options.feasibility_tol) {
     // Too little time for the full MILP's root: the best checked start is the plan.
     SolveOutcome o = outcomeOfPoint(model.milp, std::move(best.x), best_v, block_bound);
     o.status = SolveStatus::TimeLimit;
@@ -182,7 +181,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   }
   const MipStart start = std::move(best.start);
   // The step's time limit covers both stages.
-  SolveOptions full_options = solveOptionsFrom(in.options);
+  SolveOptions full_options = base_options;
   full_options.time_limit_s = std::max(in.options.min_full_milp_s, left);
   r.outcome = solveWithCbc(model.milp, full_options, start);
   r.outcome.time_s = elapsed();
