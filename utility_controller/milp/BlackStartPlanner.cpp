@@ -74,6 +74,38 @@ MipStart integersByName(const MilpModel& from, const std::vector<double>& x, con
   return out;
 }
 
+// The integers of a point of `model` (all of them, rounded), as a MIP start.
+MipStart integersOf(const MilpModel& model, const std::vector<double>& x) {
+  MipStart out;
+  for (std::size_t j = 0; j < model.columns.size() && j < x.size(); ++j)
+    if (model.columns[j].type != ColumnType::Continuous) out.emplace_back(static_cast<int>(j), std::round(x[j]));
+  return out;
+}
+
+// Passive-house pickup binaries the model may still choose (not fixed by the state).
+int freePickups(const BlackStartModel& m) {
+  int n = 0;
+  for (const auto& h : m.index.house_on)
+    for (int c : h)
+      if (c >= 0 && m.milp.columns[c].lb < m.milp.columns[c].ub) ++n;
+  return n;
+}
+
+// The model with every integer of `start` fixed except the passive houses' pickups: the
+// switching and energization decided, only who is picked up (and the dispatch) left.
+// Without the switching's big-M structure CBC solves this in seconds where the whole
+// MILP stalls.
+MilpModel withSwitchingFixed(const BlackStartModel& m, const MipStart& start) {
+  std::vector<char> pickup(m.milp.columns.size(), 0);
+  for (const auto& h : m.index.house_on)
+    for (int c : h)
+      if (c >= 0) pickup[c] = 1;
+  MilpModel fixed = m.milp;
+  for (const auto& [col, v] : start)
+    if (!pickup[col]) fixed.columns[col].lb = fixed.columns[col].ub = std::clamp(v, m.milp.columns[col].lb, m.milp.columns[col].ub);
+  return fixed;
+}
+
 // The outcome of a point found outside CBC (a network-checked start): its size, check,
 // objective and gap against `bound` (a valid bound for the model).
 SolveOutcome outcomeOfPoint(const MilpModel& model, std::vector<double> x, const Violation& v, double bound) {
@@ -98,33 +130,73 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   auto elapsed = [&t0]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   const BlackStartModel model = buildBlackStartModel(in);
   const SolveOptions base_options = solveOptionsFrom(in.options);
-  CheckedStart from_blocks;  // the block level's decisions with their network LP, if feasible
+  const double budget = in.options.time_limit_s;
+  const bool pickups_open = freePickups(model) > 0;
+  CheckedStart from_blocks;  // the block level's decisions on the full network, if feasible
   double block_bound = kInf;  // the block level's bound: valid for the full model
 
   if (in.options.block_first) {
-    // Stage 1: the block-level model (same decisions, no voltage rows).
+    // Stage 1: the block-level model (same decisions, no voltage rows), 60 % of the step's
+    // budget. With passive houses still to pick up, it gets 40 % and a second pass with its
+    // switching fixed the rest of the 60 %: the whole block-level MILP is slow to find
+    // pickups (IEEE 123 at 15 % GEI, step 1: none in 13 s; the second pass found 180 kWh
+    // of them in 10 s).
     const BlackStartInput reduced_in = collapseToBlocks(in);
     const BlackStartModel reduced_model = buildBlackStartModel(reduced_in);
     const MipStart start = bestStart(reduced_model.milp, constructiveStarts(reduced_in, reduced_model, previous), r.log,
                                      "block-level milp").start;
-    // Stage 1 gets 60 % of the step's time limit, so that a full solve still fits in it.
     SolveOptions stage1_options = base_options;
-    stage1_options.time_limit_s = 0.6 * in.options.time_limit_s;
-    const SolveOutcome stage1 = solveWithCbc(reduced_model.milp, stage1_options, start);
+    stage1_options.time_limit_s = (pickups_open ? 0.4 : 0.6) * budget;
+    SolveOutcome stage1 = solveWithCbc(reduced_model.milp, stage1_options, start);
     r.log.push_back("block-level " + describe(stage1));
     if (stage1.status != SolveStatus::Error) block_bound = stage1.best_bound;
+    if (stage1.hasSolution() && pickups_open && stage1.status != SolveStatus::Optimal) {
+      SolveOptions pass_options = base_options;
+      pass_options.time_limit_s = std::max(1.0, 0.6 * budget - elapsed());
+      const MipStart decided = integersOf(reduced_model.milp, stage1.x);
+      SolveOutcome pass = solveWithCbc(withSwitchingFixed(reduced_model, decided), pass_options, decided);
+      r.log.push_back("block-level pickups (switching fixed) " + describe(pass));
+      // Its bound holds for the fixed switching only: the block bound stays stage 1's.
+      if (pass.hasSolution() && pass.objective > stage1.objective + 1e-9) {
+        stage1.x = std::move(pass.x);
+        stage1.objective = pass.objective;
+      }
+    }
     if (stage1.hasSolution()) {
-      // Stage 2: its decisions fixed in the full model, the LP over the network.
+      // Stage 2: the block level's decisions on the full network: an LP over the network;
+      // when that costs too much and passive houses are to be picked up, a MILP over the
+      // pickups with the switching fixed (the voltages may call for other houses than the
+      // block level's: on IEEE 123 at 15 % GEI it wins back nearly all the full MILP does).
       MipStart fixed = integersByName(reduced_model.milp, stage1.x, model.milp);
       std::vector<double> x = fixedIntegerSolution(model.milp, fixed);
-      const Violation v = x.empty() ? Violation{kInf, "fixed-integer LP infeasible"} : model.milp.check(x);
+      std::string how = "network LP check";
+      auto networkCost = [&](const std::vector<double>& point) {
+        return point.empty() ? kInf : stage1.objective - model.milp.objective(point);
+      };
+      auto acceptable = [&](const std::vector<double>& point) {
+        return !point.empty() && model.milp.check(point).max_abs <= base_options.feasibility_tol &&
+               networkCost(point) <= in.options.accept_gap * std::max(1e-9, std::abs(model.milp.objective(point)));
+      };
+      if (pickups_open && !acceptable(x)) {
+        r.log.push_back(how + ": the full network costs " + std::to_string(networkCost(x)) +
+                        " kWh; choosing the pickups on the network");
+        SolveOptions network_options = base_options;
+        network_options.time_limit_s = std::max(1.0, budget - elapsed() - in.options.min_full_milp_s);
+        SolveOutcome o = solveWithCbc(withSwitchingFixed(model, fixed), network_options, fixed);
+        r.log.push_back("network pickups (switching fixed) " + describe(o));
+        how = "network pickups";
+        if (o.hasSolution() && (x.empty() || o.objective > model.milp.objective(x))) {
+          x = std::move(o.x);
+          fixed = integersOf(model.milp, x);
+        }
+      }
+      const Violation v = x.empty() ? Violation{kInf, how + " infeasible"} : model.milp.check(x);
       const double obj = x.empty() ? -kInf : model.milp.objective(x);
       // What the network costs decides: the full MILP sees the same decisions and could
       // only win that back (the block level's own gap is about its bound, not the network).
-      const double network_cost = stage1.objective - obj;
-      if (v.max_abs <= base_options.feasibility_tol &&
-          network_cost <= in.options.accept_gap * std::max(1e-9, std::abs(obj))) {
-        SolveOutcome o = outcomeOfPoint(model.milp, std::move(x), v, stage1.best_bound);
+      const double network_cost = networkCost(x);
+      if (acceptable(x)) {
+        SolveOutcome o = outcomeOfPoint(model.milp, std::move(x), v, block_bound);
         o.status = stage1.status;
         o.nodes = stage1.nodes;
         o.used_start = stage1.used_start;
@@ -132,20 +204,20 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
         else if (o.status == SolveStatus::Optimal) o.status = SolveStatus::Feasible;  // else TimeLimit stays
         o.time_s = elapsed();
         r.outcome = std::move(o);
-        r.log.insert(r.log.begin(), describe(r.outcome) + " (block-level decisions; the full network costs " +
-                                        std::to_string(stage1.objective - obj) + " kWh)");
+        r.log.insert(r.log.begin(), describe(r.outcome) + " (block-level decisions, " + how + "; the full network costs " +
+                                        std::to_string(network_cost) + " kWh)");
         r.plan = extractPlan(in, model, r.outcome);
         return r;
       }
-      r.log.push_back(x.empty() ? "network LP check: infeasible with the block-level decisions; solving the full model"
-                                : "network LP check: the full network costs " + std::to_string(network_cost) +
+      r.log.push_back(x.empty() ? how + ": infeasible with the block-level decisions; solving the full model"
+                                : how + ": the full network costs " + std::to_string(network_cost) +
                                       " kWh, more than accept_gap of the objective; solving the full model");
       if (!x.empty()) from_blocks = {std::move(fixed), std::move(x), obj};
     }
   }
 
-  // Starts for the full model. After the block level: its decisions (already checked by
-  // the network LP) and the shifted plan (each check is an LP over the whole network,
+  // Starts for the full model. After the block level: its decisions (already checked on
+  // the network) and the shifted plan (each check is an LP over the whole network,
   // seconds at 23k rows); the constructive ones only when neither is feasible.
   Candidates first;
   if (!in.options.block_first) {
@@ -164,7 +236,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
     more.emplace_back("hold present state", holdStart(in, model));
     best = bestStart(model.milp, std::move(more), r.log, "milp");
   }
-  const double left = in.options.time_limit_s - elapsed();
+  const double left = budget - elapsed();
   const Violation best_v = best.x.empty() ? Violation{kInf, "none"} : model.milp.check(best.x);
   if (left < in.options.min_full_milp_s && best_v.max_abs <= base_options.feasibility_tol) {
     // Too little time for the full MILP's root: the best checked start is the plan.
@@ -180,7 +252,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
     return r;
   }
   const MipStart start = std::move(best.start);
-  // The step's time limit covers both stages.
+  // The step's time limit covers all stages.
   SolveOptions full_options = base_options;
   full_options.time_limit_s = std::max(in.options.min_full_milp_s, left);
   r.outcome = solveWithCbc(model.milp, full_options, start);

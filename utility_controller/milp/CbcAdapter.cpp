@@ -6,12 +6,12 @@
 #include <exception>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include "CbcModel.hpp"
 #include "CbcSolver.hpp"
 #include "CoinError.hpp"
 #include "CoinPackedMatrix.hpp"
-#include "CoinPackedVector.hpp"
 #include "OsiClpSolverInterface.hpp"
 
 namespace gei::milp {
@@ -40,16 +40,34 @@ double finiteOr(double v, double inf) {
 void load(const MilpModel& m, OsiClpSolverInterface& s) {
   const double inf = s.getInfinity();
   const double sense = m.maximize ? -1.0 : 1.0;
-  CoinPackedMatrix a(false, 0, 0);
-  a.setDimensions(0, static_cast<int>(m.columns.size()));
-  std::vector<double> rlb, rub;
+  // The row-ordered matrix built in one piece: appending row by row reallocates and
+  // copies the whole matrix each time (CoinPackedMatrix keeps no spare room by default),
+  // which was more than half of a 23k-row solve. A column twice in a row is summed.
+  std::vector<CoinBigIndex> start{0};
+  std::vector<int> index, length;
+  std::vector<double> element, rlb, rub;
+  std::vector<int> slot(m.columns.size(), -1);  // where a column sits in the current row
   for (const auto& r : m.rows) {
-    CoinPackedVector v;
-    for (const auto& t : r.terms) v.insert(t.col, t.coef);
-    a.appendRow(v);
+    const auto row_start = static_cast<CoinBigIndex>(index.size());
+    for (const auto& t : r.terms) {
+      if (t.col < 0 || t.col >= static_cast<int>(m.columns.size()))
+        throw std::invalid_argument("row " + r.name + ": column index " + std::to_string(t.col) + " out of range");
+      if (slot[t.col] >= row_start) {
+        element[slot[t.col]] += t.coef;
+        continue;
+      }
+      slot[t.col] = static_cast<int>(index.size());
+      index.push_back(t.col);
+      element.push_back(t.coef);
+    }
+    length.push_back(static_cast<int>(index.size()) - row_start);
+    start.push_back(static_cast<CoinBigIndex>(index.size()));
     rlb.push_back(finiteOr(r.lb, inf));
     rub.push_back(finiteOr(r.ub, inf));
   }
+  const CoinPackedMatrix a(false, static_cast<int>(m.columns.size()), static_cast<int>(m.rows.size()),
+                           static_cast<CoinBigIndex>(index.size()), element.data(), index.data(), start.data(),
+                           length.data());
   std::vector<double> clb, cub, obj;
   for (const auto& c : m.columns) {
     clb.push_back(finiteOr(c.lb, inf));

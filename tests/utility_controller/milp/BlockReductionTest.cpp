@@ -205,3 +205,55 @@ TEST(milp_margin, NadirStaysInsideTheAbsoluteBand) {
 
 }  // namespace
 }  // namespace gei::milp
+
+namespace gei::milp {
+namespace {
+
+// G (live) --S1-- B1: a passive house "near" at the switch and a larger one "far" behind a
+// long line whose drop the voltage limit cannot take. The block level (no voltages) picks
+// both up; on the network only the near one fits.
+test::SmallFeeder pickupFeeder(double r_far_ohm) {
+  test::SmallFeeder f(4);
+  const int g = f.block("G", true, 0), b1 = f.block("B1");
+  const int ng = f.bus("g", g, true), n1 = f.bus("1", b1), n2 = f.bus("2", b1);
+  f.sw("S1", SwitchKind::Esw, ng, n1);
+  f.line(n1, n2, r_far_ohm, 0.0);
+  f.gfm("BESS1", ng, 30.0, 100.0);
+  f.passiveHouse("near", n1, 4.0);
+  f.passiveHouse("far", n2, 5.0);
+  return f;
+}
+
+TEST(milp_two_stage, PickupsAreChosenOnTheNetworkWhenTheBlockLevelsDoNotFit) {
+  auto f = pickupFeeder(1000.0);
+  auto full_in = f.in;
+  full_in.options.block_first = false;
+  const auto full = planStep(full_in);
+  ASSERT_EQ(full.outcome.status, SolveStatus::Optimal) << full.log.front();
+  auto block_in = collapseToBlocks(f.in);
+  block_in.options.block_first = false;
+  const auto block = planStep(block_in);
+  ASSERT_EQ(block.outcome.status, SolveStatus::Optimal) << block.log.front();
+  // The network binds: the block level's plan (both houses) is worth more than any that fits.
+  ASSERT_GT(block.outcome.objective, 1.1 * full.outcome.objective);
+
+  // Whatever the network costs against the block level, the plan is the pickups MILP's.
+  f.in.options.accept_gap = 1.0;
+  const auto two = planStep(f.in);
+  ASSERT_TRUE(two.outcome.hasSolution()) << two.log.front();
+  EXPECT_TRUE(logMentions(two, "choosing the pickups on the network")) << two.log.front();
+  EXPECT_TRUE(logMentions(two, "network pickups")) << two.log.front();
+  EXPECT_FALSE(logMentions(two, "solving the full model")) << two.log.front();
+  EXPECT_LE(two.outcome.max_violation, 1e-5);
+  EXPECT_NEAR(two.outcome.objective, full.outcome.objective, 1e-4 * full.outcome.objective);
+  EXPECT_GE(two.outcome.best_bound, full.outcome.objective - 1e-6);
+  // The near house is served; the far one, whose pickup would need shedding, is not.
+  int near_on = 0, far_on = 0;
+  for (const auto& h : two.plan.houses)
+    for (int k = 0; k < f.n(); ++k) (h.id == "near" ? near_on : far_on) += h.picked_up[k] ? 1 : 0;
+  EXPECT_GT(near_on, 0);
+  EXPECT_EQ(far_on, 0);
+}
+
+}  // namespace
+}  // namespace gei::milp
