@@ -100,6 +100,12 @@ def main():
     print(f"  all participants matched and ready: {s['timing']['startup_s']:.2f} s")
     for name in ("ranges", "plan", "operation"):
         print(f"  phase '{name}': {1000 * ph[name] / steps:.1f} ms per step (barrier round trip)")
+    t = s["timing"]
+    if "steps_wall_s" in t:
+        # Everything a step costs but the physics: the phases, the MeterStatus and GridState
+        # writes between them, the recorder's wait for the last samples and its files.
+        print(f"  whole step less physics: {1000 * (t['steps_wall_s'] - t['physics_s']) / steps:.1f} ms per step "
+              f"(physics {1000 * t['physics_s'] / steps:.1f} ms)")
     print(f"  whole run: {wall:.1f} s wall ({steps} steps; grid_sim says {s['wall_s']:.1f} s)")
     print(f"  summed peak RSS of all processes: {rss_kb / 1024 / 1024:.2f} GiB")
     print("bench_runtime: idle CPU between steps (pacing 6 s per step, 4 steps)")

@@ -86,6 +86,9 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
+        <!-- Asynchronous because Fast DDS 2.9 filters on the writer side only there: a synchronous
+             writer sent each house all 85 samples (7,225 datagrams a step, ~0.4 s of it) -->
+        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>

@@ -101,6 +101,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
                          {"step", "time", "gfm", "island", "tg_tied", "dp_kw", "shift_step_hz", "sim_nadir_hz", "pred_nadir_hz",
                           "sim_rocof_hz_s", "pred_rocof_hz_s", "sim_qss_hz", "pred_qss_hz"});
   double physics_s = 0;
+  double steps_wall_s = 0;  // every step from its GridState to its record (pacing excluded)
 
   std::set<int> absent;         // houses declared missing at a barrier deadline
   bool utility_alive = true;
@@ -206,6 +207,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   const auto sync_check = [&](int i) { return physics.syncCheck(i, topology); };
   std::vector<std::string> sync_closes;  // SSW closes left to the synchronizer this step
   for (int k = 0; k < s.steps() && !stop.load(); ++k) {
+    const auto t_step = steady_clock::now();
     const auto t_k = s.stepTime(k);
     sync_closes.clear();
     topology.setTgAvailable(t_k >= s.tg.returns_at_s);
@@ -386,6 +388,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     log_->info("step {}/{} {}: {} blocks energized, {} houses served, {:.1f} kWh", k + 1, s.steps(),
                formatClock(t_k), std::count(blocks.begin(), blocks.end(), true), served.size(), served_kwh);
     records.erase(k);
+    steps_wall_s += duration<double>(steady_clock::now() - t_step).count();
     if (s.runtime.pacing_s > 0) {
       const auto until = tp + duration_cast<steady_clock::duration>(duration<double>(s.runtime.pacing_s));
       while (steady_clock::now() < until && !stop.load()) std::this_thread::sleep_for(milliseconds(50));
@@ -443,6 +446,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   summary.extra()["timing"] = {{"startup_s", startup_s},
                                {"phase_wall_s", {{"ranges", phase_s[2]}, {"plan", phase_s[3]}, {"operation", phase_s[4]}}},
                                {"physics_s", physics_s},
+                               {"steps_wall_s", steps_wall_s},
                                {"physics_per_step_s", s.steps() > 0 ? physics_s / s.steps() : 0.0}};
   const std::string out = options_.out_dir.empty() ? "results" : options_.out_dir;
   summary.write(out + "/summary.json", duration<double>(steady_clock::now() - wall_start).count());
