@@ -134,6 +134,10 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   const bool pickups_open = freePickups(model) > 0;
   CheckedStart from_blocks;  // the block level's decisions on the full network, if feasible
   double block_bound = kInf;  // the block level's bound: valid for the full model
+  // A plan found outside CBC gets its gap against the tighter of two valid bounds: the
+  // block level's and the full model's LP relaxation (one LP, a fraction of a second; the
+  // tighter one late in the horizon, when most decisions are fixed by the state).
+  auto pointBound = [&]() { return std::min(block_bound, lpRelaxationBound(model.milp)); };
 
   if (in.options.block_first) {
     // Stage 1: the block-level model (same decisions, no voltage rows), 60 % of the step's
@@ -196,7 +200,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
       // only win that back (the block level's own gap is about its bound, not the network).
       const double network_cost = networkCost(x);
       if (acceptable(x)) {
-        SolveOutcome o = outcomeOfPoint(model.milp, std::move(x), v, block_bound);
+        SolveOutcome o = outcomeOfPoint(model.milp, std::move(x), v, pointBound());
         o.status = stage1.status;
         o.nodes = stage1.nodes;
         o.used_start = stage1.used_start;
@@ -240,7 +244,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   const Violation best_v = best.x.empty() ? Violation{kInf, "none"} : model.milp.check(best.x);
   if (left < in.options.min_full_milp_s && best_v.max_abs <= base_options.feasibility_tol) {
     // Too little time for the full MILP's root: the best checked start is the plan.
-    SolveOutcome o = outcomeOfPoint(model.milp, std::move(best.x), best_v, block_bound);
+    SolveOutcome o = outcomeOfPoint(model.milp, std::move(best.x), best_v, pointBound());
     o.status = SolveStatus::TimeLimit;
     o.used_start = true;
     o.time_s = elapsed();

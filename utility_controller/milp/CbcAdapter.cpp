@@ -277,6 +277,14 @@ bool evaluateStart(const MilpModel& model, const std::vector<std::pair<int, doub
   return true;
 }
 
+double lpRelaxationBound(const MilpModel& model) {
+  MilpModel relaxed = model;
+  for (auto& c : relaxed.columns) c.type = ColumnType::Continuous;
+  const std::vector<double> x = fixedIntegerSolution(relaxed, {});
+  if (x.empty()) return model.maximize ? kInf : -kInf;
+  return relaxed.objective(x);
+}
+
 std::string describe(const SolveOutcome& o) {
   std::ostringstream s;
   s << "milp " << toString(o.status) << ": rows " << o.rows << ", columns " << o.columns

@@ -64,6 +64,10 @@ std::vector<double> fixedIntegerSolution(const MilpModel& model, const std::vect
 bool evaluateStart(const MilpModel& model, const std::vector<std::pair<int, double>>& start,
                    double& objective);
 
+// The bound of the model's LP relaxation (every integer continuous), solved with Clp:
+// +inf when maximizing (-inf when minimizing) if that LP has no optimum.
+double lpRelaxationBound(const MilpModel& model);
+
 // One line for the log: status, size, time, gap, nodes, objective.
 std::string describe(const SolveOutcome& o);
 

@@ -7,6 +7,7 @@
 #include "tests/utility_controller/milp/SmallFeeder.h"
 #include "utility_controller/milp/BlackStartModel.h"
 #include "utility_controller/milp/BlackStartPlanner.h"
+#include "utility_controller/milp/CbcAdapter.h"
 #include "utility_controller/milp/MilpModel.h"
 
 namespace gei::milp {
@@ -40,6 +41,22 @@ TEST(milp_model, CheckFindsTheViolatedRow) {
   EXPECT_NEAR(v.max_abs, 3.0, 1e-12);
   EXPECT_EQ(v.where, "a_le_5b");
   EXPECT_NEAR(m.check({1.0, 0.5}).max_abs, 0.5, 1e-12);  // integrality
+}
+
+TEST(milp_model, LpRelaxationBoundsTheMilpFromAbove) {
+  // max b + a with 2b <= 1 and a <= 0.25: the MILP has b = 0 (0.25), its LP b = 0.5 (0.75).
+  MilpModel m;
+  const int b = m.addBinary("b", 1.0);
+  const int a = m.addColumn("a", 0.0, 0.25, 1.0);
+  m.addRow("half", -kInf, 1.0, {{b, 2.0}});
+  EXPECT_NEAR(lpRelaxationBound(m), 0.75, 1e-9);
+  const auto milp = solveWithCbc(m, SolveOptions{});
+  ASSERT_EQ(milp.status, SolveStatus::Optimal);
+  EXPECT_NEAR(milp.objective, 0.25, 1e-9);
+  EXPECT_LE(milp.objective, lpRelaxationBound(m));
+  // A model whose LP is infeasible has no finite bound.
+  m.addRow("impossible", 1.0, kInf, {{a, 1.0}});
+  EXPECT_EQ(lpRelaxationBound(m), kInf);
 }
 
 TEST(milp_model, ValidateReportsBadModels) {
