@@ -3,6 +3,13 @@
 max) and gap, read from each run's utility log and summary.json.
 
     bench_mpc.py RUN_DIR [RUN_DIR ...]
+    bench_mpc.py --optimum RUN_DIR [--limit SECONDS]
+
+The second form needs a run made with `--utility-opt --snapshots`: it solves each step's
+snapshot again with the full MILP alone (`utility_controller plan --full-model`, default
+limit 300 s, gap 0.1 %) and prints the run's plan against that MILP's proven bound, i.e.
+how far from optimal the two-stage plans were (the run's own gap is against the looser
+bounds it can afford within a step).
 
 Each RUN_DIR is a folder run_scenario.sh wrote with the MPC controller. The solve time is
 the whole planStep (block-level MILP, network LP check, and the full MILP when it runs;
@@ -13,10 +20,13 @@ import json
 import pathlib
 import re
 import statistics
+import subprocess
 import sys
 
 LINE = re.compile(r"step (\d+) mpc: milp (\w+): rows (\d+), columns (\d+), integers (\d+), time ([0-9.e+-]+) s, "
-                  r"gap ([0-9.e+-]+) %")
+                  r"gap ([0-9.e+-]+) %, nodes \d+, objective ([0-9.e+-]+)")
+PLAN = re.compile(r"^milp (\w+): .*time ([0-9.e+-]+) s, gap ([0-9.e+-]+) %, nodes \d+, objective ([0-9.e+-]+)")
+ROOT = pathlib.Path(__file__).resolve().parents[1]
 FULL = re.compile(r"step (\d+) mpc: milp start:")  # the network check failed: the full model's turn
 # ... but too little of the step's limit was left for the full MILP: the best start is the plan
 SKIPPED = re.compile(r"step (\d+) mpc: milp \w+: .*less than min_full_milp_s")
@@ -32,7 +42,7 @@ def summarize(run):
         if m:
             steps[int(m.group(1))] = dict(status=m.group(2), rows=int(m.group(3)), columns=int(m.group(4)),
                                           integers=int(m.group(5)), time_s=float(m.group(6)),
-                                          gap=float(m.group(7)))
+                                          gap=float(m.group(7)), objective=float(m.group(8)))
         f = FULL.search(line)
         if f:
             full.add(int(f.group(1)))
@@ -52,7 +62,52 @@ def summarize(run):
                 full_milp_steps=len(full - skipped), start_kept_steps=len(skipped), wall_s=s.get("wall_s"))
 
 
+def online_steps(run):
+    steps = {}
+    for line in (run / "logs" / "utility.log").read_text().splitlines():
+        m = LINE.search(line)
+        if m:
+            steps[int(m.group(1))] = dict(objective=float(m.group(8)), gap=float(m.group(7)), time_s=float(m.group(6)))
+    return steps
+
+
+def optimum(run, limit_s):
+    snaps = sorted((run / "snapshots").glob("step_*.json"), key=lambda p: int(p.stem.split("_")[1]))
+    if not snaps:
+        raise SystemExit(f"bench_mpc.py: no snapshots in {run}/snapshots (run it with --utility-opt --snapshots)")
+    online = online_steps(run)
+    exe = ROOT / "build/bin/utility_controller"
+    print(f"{run.name}: the run's plans against the full MILP alone (limit {limit_s:.0f} s, gap 0.1 %)")
+    print(f"{'step':>4s} {'plan':>9s} {'run gap %':>9s} {'full MILP':>9s} {'status':>10s} {'s':>6s} {'bound':>9s} "
+          f"{'plan below bound %':>18s}")
+    worst = 0.0
+    for snap in snaps:
+        k = int(snap.stem.split("_")[1])
+        if k not in online:
+            continue
+        out = subprocess.run([str(exe), "plan", "--snapshot", str(snap), "--out", "/dev/null", "--full-model",
+                              "--time-limit", str(limit_s), "--gap", "0.001"], capture_output=True, text=True)
+        m = PLAN.search(out.stdout.splitlines()[0] if out.stdout else "")
+        if out.returncode != 0 or not m:
+            print(f"{k:4d} plan failed: {out.stderr.strip() or out.stdout[:200]}")
+            continue
+        obj, gap = float(m.group(4)), float(m.group(3)) / 100.0
+        bound = obj * (1.0 + gap)  # the full MILP's bound (gap is relative to its objective)
+        plan = online[k]["objective"]
+        below = 100.0 * (max(bound, plan) - plan) / abs(plan)
+        worst = max(worst, below)
+        print(f"{k:4d} {plan:9.2f} {online[k]['gap']:9.3f} {obj:9.2f} {m.group(1):>10s} {float(m.group(2)):6.1f} "
+              f"{bound:9.2f} {below:18.3f}", flush=True)
+    print(f"worst: the run's plan {worst:.3f} % below the full MILP's bound")
+    return 0
+
+
 def main():
+    if len(sys.argv) >= 3 and sys.argv[1] == "--optimum":
+        limit = 300.0
+        if "--limit" in sys.argv:
+            limit = float(sys.argv[sys.argv.index("--limit") + 1])
+        return optimum(pathlib.Path(sys.argv[2]), limit)
     if len(sys.argv) < 2 or sys.argv[1] in ("-h", "--help"):
         print(__doc__.strip())
         return 0 if len(sys.argv) >= 2 else 2

@@ -135,9 +135,14 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   CheckedStart from_blocks;  // the block level's decisions on the full network, if feasible
   double block_bound = kInf;  // the block level's bound: valid for the full model
   // A plan found outside CBC gets its gap against the tighter of two valid bounds: the
-  // block level's and the full model's LP relaxation (one LP, a fraction of a second; the
-  // tighter one late in the horizon, when most decisions are fixed by the state).
-  auto pointBound = [&]() { return std::min(block_bound, lpRelaxationBound(model.milp)); };
+  // block level's and the full model's LP relaxation, the latter only where it is cheap
+  // and can help: once the TG is back (tight then: IEEE 123, 0.04 % instead of 4.7 %) or
+  // with no passive house left to pick up (0.2-0.5 s). With hundreds of pickups open its
+  // LP took 5-9 s at 15 % GEI and bounded no better than the block level.
+  const bool relaxation_cheap = !pickups_open || (!in.tg.available.empty() && in.tg.available.front());
+  auto pointBound = [&]() {
+    return relaxation_cheap ? std::min(block_bound, lpRelaxationBound(model.milp)) : block_bound;
+  };
 
   if (in.options.block_first) {
     // Stage 1: the block-level model (same decisions, no voltage rows), 60 % of the step's
