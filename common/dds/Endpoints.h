@@ -50,6 +50,11 @@ class Writer {
     writer_->get_publication_matched_status(st);
     return st.current_count;
   }
+  // Fast DDS 2.9 applies the readers' content filters on the writer side only for an
+  // asynchronous writer: a synchronous one sends every sample to every reader.
+  bool filtersOnWriterSide() const {
+    return writer_->get_qos().publish_mode().kind == eprosima::fastdds::dds::ASYNCHRONOUS_PUBLISH_MODE;
+  }
 
  private:
   Participant& participant_;
