@@ -124,6 +124,35 @@ SolveOutcome outcomeOfPoint(const MilpModel& model, std::vector<double> x, const
 
 }  // namespace
 
+double tgSwitchBound(const BlackStartInput& in, const BlackStartModel& model) {
+  const int tg = tgBlock(in);
+  int sw = -1;
+  for (std::size_t s = 0; s < in.network.switches.size() && tg >= 0; ++s) {
+    const auto& w = in.network.switches[s];
+    if (w.block_a == tg || w.block_b == tg) sw = static_cast<int>(s);
+  }
+  const auto& cols = model.milp.columns;
+  const int n = in.horizon.n;
+  auto closedFixed = [&](int k) { return cols[model.index.sw_closed[sw][k]].lb > 0.5; };
+  if (sw < 0 || closedFixed(0)) return lpRelaxationBound(model.milp);
+  double bound = -kInf;
+  for (int j = 0; j <= n; ++j) {  // closes in interval j + 1; j = n: stays open
+    // Closed while the TG block cannot be energized (it is exactly when the TG is
+    // available, and a closed switch energizes both its blocks): no plan does that.
+    if (j < n && cols[model.index.block_on[tg][j]].ub < 0.5) continue;
+    MilpModel lp = model.milp;
+    bool possible = true;
+    for (int k = 0; k < n; ++k) {
+      auto& c = lp.columns[model.index.sw_closed[sw][k]];
+      const double y = k >= j ? 1.0 : 0.0;
+      if (y < c.lb || y > c.ub) possible = false;
+      c.lb = c.ub = y;
+    }
+    if (possible) bound = std::max(bound, lpRelaxationBound(lp));
+  }
+  return bound == -kInf ? kInf : bound;
+}
+
 StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   StepResult r;
   const auto t0 = std::chrono::steady_clock::now();
@@ -135,14 +164,14 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   CheckedStart from_blocks;  // the block level's decisions on the full network, if feasible
   double block_bound = kInf;  // the block level's bound: valid for the full model
   // A plan found outside CBC gets its gap against the tighter of two valid bounds: the
-  // block level's and the full model's LP relaxation, the latter only where it is cheap
-  // and can help: once the TG is back (tight then: IEEE 123, 0.04 % instead of 4.7 %) or
-  // with no passive house left to pick up (0.2-0.5 s). With hundreds of pickups open its
-  // LP took 5-9 s at 15 % GEI and bounded no better than the block level.
+  // block level's and tgSwitchBound (the full model's LP relaxation, the TG switch's
+  // closing interval enumerated), the latter only where it is cheap: once the TG is back,
+  // or with no passive house left to pick up (0.2-0.5 s an LP; with hundreds of pickups
+  // open one took 5-9 s at 15 % GEI and bounded no better than the block level). On IEEE
+  // 123 at 100 % GEI it is within 0.05 % of the full MILP's proven optimum from 09:45 on,
+  // where the block level's bound is 2.6-4.8 % above it.
   const bool relaxation_cheap = !pickups_open || (!in.tg.available.empty() && in.tg.available.front());
-  auto pointBound = [&]() {
-    return relaxation_cheap ? std::min(block_bound, lpRelaxationBound(model.milp)) : block_bound;
-  };
+  auto pointBound = [&]() { return relaxation_cheap ? std::min(block_bound, tgSwitchBound(in, model)) : block_bound; };
 
   if (in.options.block_first) {
     // Stage 1: the block-level model (same decisions, no voltage rows), 60 % of the step's

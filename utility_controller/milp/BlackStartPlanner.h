@@ -23,4 +23,11 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous = 
 
 SolveOptions solveOptionsFrom(const Options& o);
 
+// A valid upper bound for the full model: its LP relaxation with the closing interval of
+// the TG's synchronizing switch enumerated (switches never open, so every plan closes it
+// at one interval or never), the largest of those LPs. The plain LP relaxation closes that
+// switch fractionally and so escapes the TG's fixed voltage. Without a TG, or with its
+// switch already closed, it is the plain LP relaxation bound. +inf when no LP is feasible.
+double tgSwitchBound(const BlackStartInput& in, const BlackStartModel& model);
+
 }  // namespace gei::milp

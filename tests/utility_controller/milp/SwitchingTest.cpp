@@ -193,6 +193,19 @@ TEST(milp_tg, JoinsOnlyWhenAvailableAndAt60Hz) {
   EXPECT_TRUE(closed_ever);
   // While joined, the TG carries the house beyond the BESS's rating.
   EXPECT_GT(plan.houses[0].dispatch_kw[5], 12.0);
+
+  // The TG-switch bound holds (not below the optimum) and is no looser than the plain LP.
+  const double b = tgSwitchBound(f.in, model);
+  EXPECT_GE(b, o.objective - 1e-6);
+  EXPECT_LE(b, lpRelaxationBound(model.milp) + 1e-6);
+  // Once the switch is closed by the state, it is the plain LP relaxation's bound.
+  auto joined = f.in;
+  joined.network.switches[0].closed_now = true;
+  joined.network.blocks[t].energized_now = true;
+  joined.network.blocks[t].island_now = 0;
+  joined.tg.available.assign(6, true);
+  const auto joined_model = buildBlackStartModel(joined);
+  EXPECT_NEAR(tgSwitchBound(joined, joined_model), lpRelaxationBound(joined_model.milp), 1e-6);
 }
 
 }  // namespace
