@@ -168,7 +168,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   // closing interval enumerated), the latter only where it is cheap: once the TG is back,
   // or with no passive house left to pick up (0.2-0.5 s an LP; with hundreds of pickups
   // open one took 5-9 s at 15 % GEI and bounded no better than the block level). On IEEE
-  // 123 at 100 % GEI it is within 0.05 % of the full MILP's proven optimum from 09:45 on,
+  // 123 at 100 % GEI it is within 0.05 % of the full MILP's proven optimum from 10:00 on,
   // where the block level's bound is 2.6-4.8 % above it.
   const bool relaxation_cheap = !pickups_open || (!in.tg.available.empty() && in.tg.available.front());
   auto pointBound = [&]() { return relaxation_cheap ? std::min(block_bound, tgSwitchBound(in, model)) : block_bound; };
