@@ -133,20 +133,20 @@ double tgSwitchBound(const BlackStartInput& in, const BlackStartModel& model) {
   }
   const auto& cols = model.milp.columns;
   const int n = in.horizon.n;
-  auto closedFixed = [&](int k) { return cols[model.index.sw_closed[sw][k]].lb > 0.5; };
-  if (sw < 0 || closedFixed(0)) return lpRelaxationBound(model.milp);
+  if (sw < 0 || cols[model.index.sw_closed[sw][0]].lb > 0.5) return lpRelaxationBound(model.milp);
+  MilpModel lp = model.milp;  // relaxed once; each closing interval sets the switch's bounds
+  for (auto& c : lp.columns) c.type = ColumnType::Continuous;
   double bound = -kInf;
   for (int j = 0; j <= n; ++j) {  // closes in interval j + 1; j = n: stays open
     // Closed while the TG block cannot be energized (it is exactly when the TG is
     // available, and a closed switch energizes both its blocks): no plan does that.
     if (j < n && cols[model.index.block_on[tg][j]].ub < 0.5) continue;
-    MilpModel lp = model.milp;
     bool possible = true;
     for (int k = 0; k < n; ++k) {
-      auto& c = lp.columns[model.index.sw_closed[sw][k]];
+      const auto& original = cols[model.index.sw_closed[sw][k]];
       const double y = k >= j ? 1.0 : 0.0;
-      if (y < c.lb || y > c.ub) possible = false;
-      c.lb = c.ub = y;
+      if (y < original.lb || y > original.ub) possible = false;
+      lp.columns[model.index.sw_closed[sw][k]].lb = lp.columns[model.index.sw_closed[sw][k]].ub = y;
     }
     if (possible) bound = std::max(bound, lpRelaxationBound(lp));
   }
@@ -208,32 +208,37 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
       MipStart fixed = integersByName(reduced_model.milp, stage1.x, model.milp);
       std::vector<double> x = fixedIntegerSolution(model.milp, fixed);
       std::string how = "network LP check";
-      auto networkCost = [&](const std::vector<double>& point) {
-        return point.empty() ? kInf : stage1.objective - model.milp.objective(point);
+      // What the network costs decides: the full MILP sees the same decisions and could
+      // only win that back (the block level's own gap is about its bound, not the network).
+      auto acceptable = [&](const Violation& v, double obj) {
+        return v.max_abs <= base_options.feasibility_tol &&
+               stage1.objective - obj <= in.options.accept_gap * std::max(1e-9, std::abs(obj));
       };
-      auto acceptable = [&](const std::vector<double>& point) {
-        return !point.empty() && model.milp.check(point).max_abs <= base_options.feasibility_tol &&
-               networkCost(point) <= in.options.accept_gap * std::max(1e-9, std::abs(model.milp.objective(point)));
+      auto checked = [&](const std::vector<double>& point) {
+        return point.empty() ? Violation{kInf, how + " infeasible"} : model.milp.check(point);
       };
-      if (pickups_open && !acceptable(x)) {
-        r.log.push_back(how + ": the full network costs " + std::to_string(networkCost(x)) +
+      auto objectiveOf = [&](const std::vector<double>& point) {
+        return point.empty() ? -kInf : model.milp.objective(point);
+      };
+      Violation v = checked(x);
+      double obj = objectiveOf(x);
+      if (pickups_open && !acceptable(v, obj)) {
+        r.log.push_back(how + ": the full network costs " + std::to_string(stage1.objective - obj) +
                         " kWh; choosing the pickups on the network");
         SolveOptions network_options = base_options;
         network_options.time_limit_s = std::max(1.0, budget - elapsed() - in.options.min_full_milp_s);
         SolveOutcome o = solveWithCbc(withSwitchingFixed(model, fixed), network_options, fixed);
         r.log.push_back("network pickups (switching fixed) " + describe(o));
         how = "network pickups";
-        if (o.hasSolution() && (x.empty() || o.objective > model.milp.objective(x))) {
+        if (o.hasSolution() && o.objective > obj) {
           x = std::move(o.x);
           fixed = integersOf(model.milp, x);
+          v = checked(x);
+          obj = objectiveOf(x);
         }
       }
-      const Violation v = x.empty() ? Violation{kInf, how + " infeasible"} : model.milp.check(x);
-      const double obj = x.empty() ? -kInf : model.milp.objective(x);
-      // What the network costs decides: the full MILP sees the same decisions and could
-      // only win that back (the block level's own gap is about its bound, not the network).
-      const double network_cost = networkCost(x);
-      if (acceptable(x)) {
+      const double network_cost = stage1.objective - obj;
+      if (acceptable(v, obj)) {
         SolveOutcome o = outcomeOfPoint(model.milp, std::move(x), v, pointBound());
         o.status = stage1.status;
         o.nodes = stage1.nodes;

@@ -278,11 +278,14 @@ bool evaluateStart(const MilpModel& model, const std::vector<std::pair<int, doub
 }
 
 double lpRelaxationBound(const MilpModel& model) {
+  auto bound = [&](const MilpModel& relaxed) {
+    const std::vector<double> x = fixedIntegerSolution(relaxed, {});
+    return x.empty() ? (model.maximize ? kInf : -kInf) : relaxed.objective(x);
+  };
+  if (model.numIntegers() == 0) return bound(model);  // already an LP: no copy
   MilpModel relaxed = model;
   for (auto& c : relaxed.columns) c.type = ColumnType::Continuous;
-  const std::vector<double> x = fixedIntegerSolution(relaxed, {});
-  if (x.empty()) return model.maximize ? kInf : -kInf;
-  return relaxed.objective(x);
+  return bound(relaxed);
 }
 
 std::string describe(const SolveOutcome& o) {
