@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <unordered_map>
 
 #include "utility_controller/milp/BlackStartModel.h"
@@ -124,33 +125,97 @@ SolveOutcome outcomeOfPoint(const MilpModel& model, std::vector<double> x, const
 
 }  // namespace
 
-double tgSwitchBound(const BlackStartInput& in, const BlackStartModel& model) {
-  const int tg = tgBlock(in);
-  int sw = -1;
-  for (std::size_t s = 0; s < in.network.switches.size() && tg >= 0; ++s) {
-    const auto& w = in.network.switches[s];
-    if (w.block_a == tg || w.block_b == tg) sw = static_cast<int>(s);
-  }
+double syncSwitchBound(const BlackStartInput& in, const BlackStartModel& model, double give_up_above,
+                       const std::vector<double>& probe, int max_lps) {
   const auto& cols = model.milp.columns;
   const int n = in.horizon.n;
-  if (sw < 0 || cols[model.index.sw_closed[sw][0]].lb > 0.5) return lpRelaxationBound(model.milp);
-  MilpModel lp = model.milp;  // relaxed once; each closing interval sets the switch's bounds
-  for (auto& c : lp.columns) c.type = ColumnType::Continuous;
-  double bound = -kInf;
-  for (int j = 0; j <= n; ++j) {  // closes in interval j + 1; j = n: stays open
-    // Closed while the TG block cannot be energized (it is exactly when the TG is
-    // available, and a closed switch energizes both its blocks): no plan does that.
-    if (j < n && cols[model.index.block_on[tg][j]].ub < 0.5) continue;
-    bool possible = true;
-    for (int k = 0; k < n; ++k) {
-      const auto& original = cols[model.index.sw_closed[sw][k]];
-      const double y = k >= j ? 1.0 : 0.0;
-      if (y < original.lb || y > original.ub) possible = false;
-      lp.columns[model.index.sw_closed[sw][k]].lb = lp.columns[model.index.sw_closed[sw][k]].ub = y;
+  // Each open SSW closes at one interval or never (switches never open): its candidate
+  // closing intervals j (closes in interval j + 1; j = n: stays open) are those its column
+  // bounds allow and at which both its blocks can be energized (a closed switch energizes
+  // both).
+  struct Branching {
+    int sw;
+    std::vector<int> closes_at;
+  };
+  std::vector<Branching> ssws;
+  for (std::size_t s = 0; s < in.network.switches.size(); ++s) {
+    const auto& w = in.network.switches[s];
+    if (w.kind != SwitchKind::Ssw || cols[model.index.sw_closed[s][0]].lb > 0.5) continue;
+    Branching b{static_cast<int>(s), {}};
+    for (int j = 0; j <= n; ++j) {
+      bool possible = j == n || (cols[model.index.block_on[w.block_a][j]].ub > 0.5 &&
+                                 cols[model.index.block_on[w.block_b][j]].ub > 0.5);
+      for (int k = 0; k < n && possible; ++k) {
+        const auto& c = cols[model.index.sw_closed[s][k]];
+        const double y = k >= j ? 1.0 : 0.0;
+        possible = y >= c.lb && y <= c.ub;
+      }
+      if (possible) b.closes_at.push_back(j);
     }
-    if (possible) bound = std::max(bound, lpRelaxationBound(lp));
+    ssws.push_back(std::move(b));
   }
-  return bound == -kInf ? kInf : bound;
+  // Fewest candidates first (the TG's switch: only once the TG is back), so that the
+  // first level is cheap and prunes the most.
+  std::sort(ssws.begin(), ssws.end(),
+            [](const Branching& a, const Branching& b) { return a.closes_at.size() < b.closes_at.size(); });
+  LpRelaxation lp(model.milp);
+  auto fix = [&](const Branching& b, int j) {
+    for (int k = 0; k < n; ++k) {
+      const double y = k >= j ? 1.0 : 0.0;
+      lp.setColumnBounds(model.index.sw_closed[b.sw][k], y, y);
+    }
+  };
+  auto release = [&](const Branching& b) {
+    for (int k = 0; k < n; ++k) {
+      const auto& c = cols[model.index.sw_closed[b.sw][k]];
+      lp.setColumnBounds(model.index.sw_closed[b.sw][k], c.lb, c.ub);
+    }
+  };
+  int lps = 0;
+  bool failed = false;
+  double best = -kInf;  // the largest LP over complete assignments so far
+  // Depth first: the LP of each child bounds its whole subtree, so a child at or below
+  // `best` is pruned, and an infeasible one holds no plan.
+  std::function<void(std::size_t)> branch = [&](std::size_t d) {
+    std::vector<std::pair<double, int>> children;
+    for (int j : ssws[d].closes_at) {
+      if (failed) return;
+      fix(ssws[d], j);
+      double v = 0.0;
+      const auto res = ++lps > max_lps ? LpRelaxation::Result::Failed : lp.solve(v);
+      if (res == LpRelaxation::Result::Failed) failed = true;
+      if (res == LpRelaxation::Result::Optimal) children.emplace_back(v, j);
+    }
+    std::sort(children.begin(), children.end(), std::greater<>());
+    for (const auto& [v, j] : children) {
+      if (failed || v <= best) break;
+      if (d + 1 == ssws.size()) {
+        best = v;
+        if (best > give_up_above) failed = true;  // the bound can only grow from here
+        break;  // sorted: the first leaf is this level's largest
+      }
+      fix(ssws[d], j);
+      branch(d + 1);
+    }
+    release(ssws[d]);
+  };
+  if (ssws.empty()) return lpRelaxationBound(model.milp);
+  if (probe.size() == cols.size()) {
+    // One complete assignment's LP is a floor under the bound: the probe's closing
+    // intervals above `give_up_above` end it after one LP.
+    for (const auto& b : ssws) {
+      int j = n;
+      while (j > 0 && probe[model.index.sw_closed[b.sw][j - 1]] > 0.5) --j;
+      fix(b, j);
+    }
+    double v = 0.0;
+    ++lps;
+    if (lp.solve(v) == LpRelaxation::Result::Optimal && v > give_up_above) return kInf;
+    for (const auto& b : ssws) release(b);
+  }
+  branch(0);
+  if (failed) return kInf;
+  return best;  // -inf: no branch feasible, so no plan is
 }
 
 StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
@@ -164,14 +229,22 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   CheckedStart from_blocks;  // the block level's decisions on the full network, if feasible
   double block_bound = kInf;  // the block level's bound: valid for the full model
   // A plan found outside CBC gets its gap against the tighter of two valid bounds: the
-  // block level's and tgSwitchBound (the full model's LP relaxation, the TG switch's
-  // closing interval enumerated), the latter only where it is cheap: once the TG is back,
-  // or with no passive house left to pick up (0.2-0.5 s an LP; with hundreds of pickups
-  // open one took 5-9 s at 15 % GEI and bounded no better than the block level). On IEEE
-  // 123 at 100 % GEI it is within 0.05 % of the full MILP's proven optimum from 10:00 on,
-  // where the block level's bound is 2.6-4.8 % above it.
+  // block level's and syncSwitchBound (the full model's LP relaxation, the SSWs' closing
+  // intervals enumerated), the latter only where it is cheap: once the TG is back, or
+  // with no passive house left to pick up (0.2-0.5 s an LP; with hundreds of pickups open
+  // one took 5-9 s at 15 % GEI and bounded no better than the block level). On IEEE 123
+  // at 100 % GEI it is within 0.02-0.05 % of the plans from 09:45 on, where the block
+  // level's bound is 2.6-4.8 % above them; at 09:00-09:30 it bounds no better than the
+  // block level (the LP then closes ESWs at 0.998 and so escapes the voltage limits).
   const bool relaxation_cheap = !pickups_open || (!in.tg.available.empty() && in.tg.available.front());
-  auto pointBound = [&]() { return relaxation_cheap ? std::min(block_bound, tgSwitchBound(in, model)) : block_bound; };
+  // The enumeration gives up once it cannot beat the block level's bound by a tenth of
+  // rel_gap; the point's own switching is tried first (at 09:00-09:30 at 100 % GEI that
+  // one LP ends it; the whole enumeration, 40-odd LPs, took 15-20 s there for 0.003 %).
+  auto pointBound = [&](const std::vector<double>& x) {
+    if (!relaxation_cheap) return block_bound;
+    const double give_up = block_bound - 0.1 * in.options.rel_gap * std::abs(block_bound);
+    return std::min(block_bound, syncSwitchBound(in, model, give_up, x));
+  };
 
   if (in.options.block_first) {
     // Stage 1: the block-level model (same decisions, no voltage rows), 60 % of the step's
@@ -239,7 +312,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
       }
       const double network_cost = stage1.objective - obj;
       if (acceptable(v, obj)) {
-        SolveOutcome o = outcomeOfPoint(model.milp, std::move(x), v, pointBound());
+        SolveOutcome o = outcomeOfPoint(model.milp, x, v, pointBound(x));
         o.status = stage1.status;
         o.nodes = stage1.nodes;
         o.used_start = stage1.used_start;
@@ -283,7 +356,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   const Violation best_v = best.x.empty() ? Violation{kInf, "none"} : model.milp.check(best.x);
   if (left < in.options.min_full_milp_s && best_v.max_abs <= base_options.feasibility_tol) {
     // Too little time for the full MILP's root: the best checked start is the plan.
-    SolveOutcome o = outcomeOfPoint(model.milp, std::move(best.x), best_v, pointBound());
+    SolveOutcome o = outcomeOfPoint(model.milp, best.x, best_v, pointBound(best.x));
     o.status = SolveStatus::TimeLimit;
     o.used_start = true;
     o.time_s = elapsed();

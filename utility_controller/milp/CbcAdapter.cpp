@@ -277,15 +277,47 @@ bool evaluateStart(const MilpModel& model, const std::vector<std::pair<int, doub
   return true;
 }
 
+struct LpRelaxation::Impl {
+  OsiClpSolverInterface solver;
+  double sense = 1.0;  // the model's objective = sense * Clp's
+  bool solved = false;
+};
+
+LpRelaxation::LpRelaxation(const MilpModel& model) : impl_(std::make_unique<Impl>()) {
+  load(model, impl_->solver);
+  for (std::size_t j = 0; j < model.columns.size(); ++j) impl_->solver.setContinuous(static_cast<int>(j));
+  impl_->sense = model.maximize ? -1.0 : 1.0;
+  // Presolve for the first solve only: most big-M rows are redundant there; in the
+  // re-solves it made an enumeration on IEEE 123 twice as slow (39 s against 19 s).
+  impl_->solver.setHintParam(OsiDoPresolveInInitial, true, OsiHintDo);
+}
+
+LpRelaxation::~LpRelaxation() = default;
+
+void LpRelaxation::setColumnBounds(int col, double lb, double ub) {
+  impl_->solver.setColBounds(col, finiteOr(lb, impl_->solver.getInfinity()), finiteOr(ub, impl_->solver.getInfinity()));
+}
+
+LpRelaxation::Result LpRelaxation::solve(double& objective) {
+  try {
+    auto& s = impl_->solver;
+    if (impl_->solved) s.resolve();
+    else s.initialSolve();
+    impl_->solved = true;
+    if (s.isProvenOptimal()) {
+      objective = impl_->sense * s.getObjValue();
+      return Result::Optimal;
+    }
+    if (s.isProvenPrimalInfeasible()) return Result::Infeasible;
+  } catch (...) {  // CoinError and friends
+  }
+  return Result::Failed;
+}
+
 double lpRelaxationBound(const MilpModel& model) {
-  auto bound = [&](const MilpModel& relaxed) {
-    const std::vector<double> x = fixedIntegerSolution(relaxed, {});
-    return x.empty() ? (model.maximize ? kInf : -kInf) : relaxed.objective(x);
-  };
-  if (model.numIntegers() == 0) return bound(model);  // already an LP: no copy
-  MilpModel relaxed = model;
-  for (auto& c : relaxed.columns) c.type = ColumnType::Continuous;
-  return bound(relaxed);
+  LpRelaxation lp(model);
+  double v = 0.0;
+  return lp.solve(v) == LpRelaxation::Result::Optimal ? v : (model.maximize ? kInf : -kInf);
 }
 
 std::string describe(const SolveOutcome& o) {

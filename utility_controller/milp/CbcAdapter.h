@@ -4,6 +4,7 @@
 // (integers rounded; fixed-integer LP re-solved if needed) and checked against the model's own
 // rows; a wrong one, or an "infeasible" from preprocessing, triggers a re-solve
 // without preprocessing.
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -63,6 +64,25 @@ std::vector<double> fixedIntegerSolution(const MilpModel& model, const std::vect
 // Returns false when that LP is infeasible.
 bool evaluateStart(const MilpModel& model, const std::vector<std::pair<int, double>>& start,
                    double& objective);
+
+// The model's LP relaxation held in Clp for many solves that differ only in column
+// bounds (branches of an enumeration): loaded once, each solve from the last basis
+// (IEEE 123 model: about 0.45 s a branch; from scratch the infeasible ones took 1-10 s).
+class LpRelaxation {
+ public:
+  explicit LpRelaxation(const MilpModel& model);
+  ~LpRelaxation();
+  LpRelaxation(const LpRelaxation&) = delete;
+  LpRelaxation& operator=(const LpRelaxation&) = delete;
+  void setColumnBounds(int col, double lb, double ub);
+  enum class Result { Optimal, Infeasible, Failed };
+  // Solves with the present bounds; `objective` is set when Optimal (in the model's sense).
+  Result solve(double& objective);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // The bound of the model's LP relaxation (every integer continuous), solved with Clp:
 // +inf when maximizing (-inf when minimizing) if that LP has no optimum.

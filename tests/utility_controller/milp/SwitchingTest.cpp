@@ -194,8 +194,8 @@ TEST(milp_tg, JoinsOnlyWhenAvailableAndAt60Hz) {
   // While joined, the TG carries the house beyond the BESS's rating.
   EXPECT_GT(plan.houses[0].dispatch_kw[5], 12.0);
 
-  // The TG-switch bound holds (not below the optimum) and is no looser than the plain LP.
-  const double b = tgSwitchBound(f.in, model);
+  // The SSW-enumeration bound holds (not below the optimum) and is no looser than the plain LP.
+  const double b = syncSwitchBound(f.in, model);
   EXPECT_GE(b, o.objective - 1e-6);
   EXPECT_LE(b, lpRelaxationBound(model.milp) + 1e-6);
   // Once the switch is closed by the state, it is the plain LP relaxation's bound.
@@ -205,7 +205,33 @@ TEST(milp_tg, JoinsOnlyWhenAvailableAndAt60Hz) {
   joined.network.blocks[t].island_now = 0;
   joined.tg.available.assign(6, true);
   const auto joined_model = buildBlackStartModel(joined);
-  EXPECT_NEAR(tgSwitchBound(joined, joined_model), lpRelaxationBound(joined_model.milp), 1e-6);
+  EXPECT_NEAR(syncSwitchBound(joined, joined_model), lpRelaxationBound(joined_model.milp), 1e-6);
+}
+
+TEST(milp_ssw, EnumeratingBothSynchronizingSwitchesGivesAValidBound) {
+  // Two islands joined by an SSW, and the TG (back from interval 3) behind a second SSW
+  // on island B: syncSwitchBound enumerates both switches' closing intervals.
+  auto f = twoIslands(SwitchKind::Ssw);
+  const int t = f.block("TG");
+  const int nt = f.bus("tg", t, false, true);
+  f.sw("S14", SwitchKind::Ssw, 3, nt);  // bus 3: b1
+  f.tg(nt, 300.0, 2);
+  ASSERT_TRUE(validate(f.in).empty()) << validate(f.in).front();
+  const auto model = buildBlackStartModel(f.in);
+  const auto o = solveWithCbc(model.milp, solveOptionsFrom(f.in.options));
+  ASSERT_EQ(o.status, SolveStatus::Optimal) << describe(o);
+  const double b = syncSwitchBound(f.in, model);
+  EXPECT_GE(b, o.objective - 1e-6);
+  EXPECT_LE(b, lpRelaxationBound(model.milp) + 1e-6);
+  // Out of LPs before the enumeration ends: no bound.
+  EXPECT_EQ(syncSwitchBound(f.in, model, kInf, {}, 2), kInf);
+  // Known to be above what the caller has: it gives up.
+  EXPECT_EQ(syncSwitchBound(f.in, model, b - 1.0), kInf);
+  EXPECT_NEAR(syncSwitchBound(f.in, model, b + 1.0), b, 1e-6);
+  // The optimum's own switching as the probe: the same bound (its LP is at least the
+  // optimum, so below b - 1 it cannot give up after the probe alone).
+  EXPECT_NEAR(syncSwitchBound(f.in, model, kInf, o.x), b, 1e-6);
+  EXPECT_EQ(syncSwitchBound(f.in, model, o.objective - 1.0, o.x), kInf);
 }
 
 }  // namespace
