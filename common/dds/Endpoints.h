@@ -50,10 +50,13 @@ class Writer {
     writer_->get_publication_matched_status(st);
     return st.current_count;
   }
-  // Fast DDS 2.9 applies the readers' content filters on the writer side only for an
-  // asynchronous writer: a synchronous one sends every sample to every reader.
+  // Fast DDS 2.9 applies the readers' content filters on the writer side only for a
+  // writer of infinite liveliness with room for reader filters (DataWriterImpl::enable);
+  // any other sends every sample to every reader, whatever their filters.
   bool filtersOnWriterSide() const {
-    return writer_->get_qos().publish_mode().kind == eprosima::fastdds::dds::ASYNCHRONOUS_PUBLISH_MODE;
+    const auto qos = writer_->get_qos();
+    return qos.liveliness().lease_duration.is_infinite() &&
+           qos.writer_resource_limits().reader_filters_allocation.maximum > 0;
   }
 
  private:

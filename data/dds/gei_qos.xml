@@ -1,10 +1,14 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!-- QoS of every topic (DESIGN.md). State topics are reliable and transient-local so that
      late joiners get the last sample; liveliness (lease 6 s) lets a reader notice a dead
-     writer, on the topics whose readers act on it (those grid_sim and the utility write);
-     the houses' own writers (FlexibilityRange, MeterReading, StepDone) announce none: a
-     missing house is found by the step barrier's deadline, and 85 participants asserting
-     liveliness to 86 others every 2 s were 3,700 datagrams/s and most of the idle CPU.
+     writer, on the topics whose readers act on it (those grid_sim and the utility write),
+     except the per-house MeterStatus and DispatchSignal: Fast DDS 2.9 filters on the
+     writer side only for writers of infinite liveliness (DataWriterImpl::enable), and with
+     a lease every house received all 85 houses' samples of both (SimClock tells a house
+     that grid_sim is gone). The houses' own writers (FlexibilityRange, MeterReading,
+     StepDone) announce none: a missing house is found by the step barrier's deadline, and
+     85 participants asserting liveliness to 86 others every 2 s were 3,700 datagrams/s
+     and most of the idle CPU.
      Positive acknowledgements are off everywhere (readers still NACK what they miss, at
      the writer's heartbeat): each sample to 85 houses brought 85 ACKNACK datagrams, and a
      system call costs tens of microseconds in this VM (barriers 38/69/38 -> 32/57/25 ms).
@@ -85,9 +89,8 @@
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
-        <!-- Asynchronous because Fast DDS 2.9 filters on the writer side only there: a synchronous
-             writer sent each house all 85 samples (7,225 datagrams a step, ~0.4 s of it) -->
+        <!-- Asynchronous: a synchronous writer sent each sample in its own datagram to all 85
+             houses (7,225 datagrams a step, ~0.4 s of it); the asynchronous one batches them -->
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
       </qos>
       <topic>
@@ -107,7 +110,6 @@
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
@@ -162,7 +164,6 @@
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
         <!-- 85 writes in one burst: sent by Fast DDS's thread, not inside write() -->
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
       </qos>
@@ -183,7 +184,6 @@
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
