@@ -4,19 +4,19 @@ set(_gen_dir ${CMAKE_CURRENT_BINARY_DIR}/generated/idl)
 set(_gen_sources "")
 foreach(_idl ${GEI_IDL_FILES})
   set(_out ${_gen_dir}/${_idl}.cxx ${_gen_dir}/${_idl}.h
-           ${_gen_dir}/${_idl}PubSubTypes.cxx ${_gen_dir}/${_idl}PubSubTypes.h
-           ${_gen_dir}/${_idl}TypeObject.cxx ${_gen_dir}/${_idl}TypeObject.h)
+           ${_gen_dir}/${_idl}PubSubTypes.cxx ${_gen_dir}/${_idl}PubSubTypes.h)
   add_custom_command(
     OUTPUT ${_out}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen_dir}
     # -replace: without it a second run silently keeps stale files.
-    # -typeobject: content filters (a house reads only its own samples) need TypeObjects.
-    COMMAND ${FASTDDSGEN} -replace -typeobject -d ${_gen_dir} ${CMAKE_CURRENT_SOURCE_DIR}/${_idl}.idl
+    # No -typeobject: our house-id filter reads the serialized key and needs no TypeObjects,
+    # and with them every generated constructor (each sample, each BusVoltage of a
+    # GridState) re-registers all 28 TypeObjects: 8-17 % of a house process's CPU.
+    COMMAND ${FASTDDSGEN} -replace -d ${_gen_dir} ${CMAKE_CURRENT_SOURCE_DIR}/${_idl}.idl
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_idl}.idl
     COMMENT "fastddsgen ${_idl}.idl"
     VERBATIM)
-  list(APPEND _gen_sources ${_gen_dir}/${_idl}.cxx ${_gen_dir}/${_idl}PubSubTypes.cxx
-       ${_gen_dir}/${_idl}TypeObject.cxx)
+  list(APPEND _gen_sources ${_gen_dir}/${_idl}.cxx ${_gen_dir}/${_idl}PubSubTypes.cxx)
 endforeach()
 add_library(gei_idl STATIC ${_gen_sources})
 # Included as "idl/GeiTopics.h".

@@ -10,7 +10,6 @@
 #include <mutex>
 
 #include "common/dds/HouseIdFilter.h"
-#include "idl/GeiTopicsTypeObject.h"
 #include <stdexcept>
 
 namespace gei::dds {
@@ -65,12 +64,6 @@ void useDiscoveryServer(DomainParticipantQos& qos, const std::string& address) {
 
 Participant::Participant(const ParticipantOptions& options) : name_(options.name) {
   loadProfilesOnce(options.qos_file);
-  // TypeObjects let Fast DDS evaluate content filters on our types.
-  static const bool types_registered = [] {
-    registerGeiTopicsTypes();
-    return true;
-  }();
-  (void)types_registered;
   auto* factory = DomainParticipantFactory::get_instance();
   // By name: the factory's default QoS ignores the file's default profile (builtin UDP+SHM).
   DomainParticipantQos qos;
@@ -112,11 +105,11 @@ Participant::~Participant() {
 }
 
 Topic& Participant::registerTopic(const std::string& topic_name, TypeSupport& type) {
-  // Announce only the TypeInformation (hashes), not the complete TypeObject: a Discovery
-  // Server, which has none of our types, segfaults in Fast DDS 2.9 building a DynamicType
-  // from a TypeObject with sequences of structs (e.g. GridState). Content filters use the
-  // locally registered TypeObjects, so they are unaffected.
+  // Types match by name: no TypeObject is generated (idl/CMakeLists.txt), and none may be
+  // announced (a Discovery Server, which has none of our types, segfaulted in Fast DDS 2.9
+  // building a DynamicType from one with sequences of structs, e.g. GridState).
   type->auto_fill_type_object(false);
+  type->auto_fill_type_information(false);
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
     throw std::runtime_error("cannot register DDS type for topic " + topic_name);
   }

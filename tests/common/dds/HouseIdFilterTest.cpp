@@ -22,18 +22,12 @@ SerializedPayload_t serialized(typename PubSubType::type sample) {
   return payload;
 }
 
-// A LoanableTypedCollection<const char*> over `values`.
-class ParamSeq : public eprosima::fastdds::dds::LoanableSequence<const char*, std::true_type> {
- public:
-  explicit ParamSeq(const std::vector<const char*>& v) {
-    length(static_cast<size_type>(v.size()));
-    for (size_type i = 0; i < v.size(); ++i) (*this)[i] = v[i];
-  }
-};
-
 ReturnCode_t create(const char* cls, const char* type, const char* expr, std::vector<const char*> params,
                     IContentFilter*& out) {
-  ParamSeq seq(params);
+  using ParamSeq = eprosima::fastdds::dds::LoanableSequence<const char*, std::true_type>;
+  ParamSeq seq;
+  seq.length(static_cast<ParamSeq::size_type>(params.size()));
+  for (ParamSeq::size_type i = 0; i < seq.length(); ++i) seq[i] = params[static_cast<std::size_t>(i)];
   return HouseIdFilterFactory::instance().create_content_filter(cls, type, nullptr, expr, seq, out);
 }
 }  // namespace
