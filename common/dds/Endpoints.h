@@ -1,24 +1,31 @@
 #pragma once
 // Typed writer and reader handles over one topic. The QoS comes from the XML profile
 // "<Topic>.writer" / "<Topic>.reader". Readers only hand out valid samples.
+//
+// The per-house topics of DESIGN.md (MeterStatus, DispatchSignal) travel on one DDS topic
+// per house, "<Topic>.house_<id>", same type and QoS: a house's reader is matched with its
+// own writer only, so no other house's sample ever reaches its process. One keyed topic
+// with writer-side content filters did that too, but Fast DDS's reliability protocol then
+// sent every house a GAP and a heartbeat for every other house's sample (about 7,000
+// datagrams a step from grid_sim and as many from the utility).
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
-
+#include <map>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "common/dds/HouseIdFilter.h"
 #include "common/dds/Participant.h"
 
 namespace gei::dds {
 
-// Filtered readers one writer serves writer-side (one per house, as the keyed topics' 512
-// instances in gei_qos.xml).
-constexpr std::size_t kMaxReaderFilters = 512;
+// The DDS topic that carries one house's samples of a per-house topic.
+inline std::string houseTopic(const std::string& topic_name, int house_id) {
+  return topic_name + ".house_" + std::to_string(house_id);
+}
 
 template <class PubSubType>
 class Writer {
@@ -26,16 +33,13 @@ class Writer {
 
  public:
   using Sample = typename PubSubType::type;
-  Writer(Participant& p, const std::string& topic_name) : participant_(p) {
+  // `profile`: the topic whose QoS profile applies (default: topic_name itself).
+  Writer(Participant& p, const std::string& topic_name, const std::string& profile = "") : participant_(p) {
     auto& topic = p.template topic<PubSubType>(topic_name);
+    const std::string name = (profile.empty() ? topic_name : profile) + ".writer";
     eprosima::fastdds::dds::DataWriterQos qos;
-    if (p.publisher().get_datawriter_qos_from_profile(topic_name + ".writer", qos) != ReturnCode_t::RETCODE_OK)
-      throw std::runtime_error("DDS QoS file has no profile '" + topic_name + ".writer'");
-    // Writer-side content filtering for every house reader: Fast DDS keeps at most 32 remote
-    // filters by default (not settable in its XML) and sends everything to the others,
-    // which then filter on receipt: 53 houses were getting all 85 dispatch signals.
-    qos.writer_resource_limits().reader_filters_allocation =
-        eprosima::fastrtps::ResourceLimitedContainerConfig(0, kMaxReaderFilters, 16);
+    if (p.publisher().get_datawriter_qos_from_profile(name, qos) != ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("DDS QoS file has no profile '" + name + "'");
     writer_ = p.publisher().create_datawriter(&topic, qos);
     if (writer_ == nullptr) throw std::runtime_error("cannot create DDS writer for " + topic_name);
   }
@@ -50,14 +54,6 @@ class Writer {
     writer_->get_publication_matched_status(st);
     return st.current_count;
   }
-  // Fast DDS 2.9 applies the readers' content filters on the writer side only for a
-  // writer of infinite liveliness with room for reader filters (DataWriterImpl::enable);
-  // any other sends every sample to every reader, whatever their filters.
-  bool filtersOnWriterSide() const {
-    const auto qos = writer_->get_qos();
-    return qos.liveliness().lease_duration.is_infinite() &&
-           qos.writer_resource_limits().reader_filters_allocation.maximum > 0;
-  }
 
  private:
   Participant& participant_;
@@ -68,11 +64,19 @@ template <class PubSubType>
 class Reader {
  public:
   using Sample = typename PubSubType::type;
-  Reader(Participant& p, const std::string& topic_name) : Reader(p, topic_name, nullptr) {}
+  // `profile`: the topic whose QoS profile applies (default: topic_name itself).
+  Reader(Participant& p, const std::string& topic_name, const std::string& profile = "") : participant_(p) {
+    auto& topic = p.template topic<PubSubType>(topic_name);
+    const std::string name = (profile.empty() ? topic_name : profile) + ".reader";
+    reader_ = p.subscriber().create_datareader_with_profile(&topic, name);
+    if (reader_ == nullptr) throw std::runtime_error("cannot create DDS reader for " + topic_name + " (" + name + ")");
+    auto& cond = reader_->get_statuscondition();
+    cond.set_enabled_statuses(eprosima::fastdds::dds::StatusMask::data_available());
+    p.attach(cond);
+  }
   ~Reader() {
     participant_.detach(reader_->get_statuscondition());
     participant_.subscriber().delete_datareader(reader_);
-    if (filtered_ != nullptr) participant_.domain().delete_contentfilteredtopic(filtered_);
   }
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -99,56 +103,79 @@ class Reader {
     return st.current_count;
   }
 
- protected:
-  using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
-  // With a house id, the reader sees only that house's samples (HouseIdFilter.h).
-  Reader(Participant& p, const std::string& topic_name, const int* house_id)
-      : participant_(p) {
-    auto& topic = p.template topic<PubSubType>(topic_name);
-    eprosima::fastdds::dds::TopicDescription* description = &topic;
-    if (house_id != nullptr) {
-      filtered_ = p.domain().create_contentfilteredtopic(
-          topic_name + "_house_" + std::to_string(*house_id), &topic, HouseIdFilterFactory::kExpression,
-          {std::to_string(*house_id)}, HouseIdFilterFactory::kClassName);
-      if (filtered_ == nullptr) {
-        throw std::runtime_error("cannot create content filter on " + topic_name);
-      }
-      description = filtered_;
-    }
-    reader_ = p.subscriber().create_datareader_with_profile(description, topic_name + ".reader");
-    if (reader_ == nullptr) throw std::runtime_error("cannot create DDS reader for " + topic_name);
-    auto& cond = reader_->get_statuscondition();
-    cond.set_enabled_statuses(eprosima::fastdds::dds::StatusMask::data_available());
-    p.attach(cond);
-  }
-
  private:
+  using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
   Participant& participant_;
-  eprosima::fastdds::dds::ContentFilteredTopic* filtered_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
 };
 
-// A reader of a per-house keyed topic that can only ever see one house's samples:
-// the house id is fixed at construction and enforced by a content filter (applied
-// writer-side by Fast DDS, so other houses' samples are not even sent), and checked
-// again on take.
+// The reader of one house on a per-house topic: the house id is fixed at construction;
+// its DDS topic carries that house's samples only, and the id is checked again on take.
 template <class PubSubType>
-class HouseReader : private Reader<PubSubType> {
+class HouseReader {
  public:
   using Sample = typename PubSubType::type;
   HouseReader(Participant& p, const std::string& topic_name, int house_id)
-      : Reader<PubSubType>(p, topic_name, &house_id), house_id_(house_id) {}
+      : reader_(p, houseTopic(topic_name, house_id), topic_name), house_id_(house_id) {}
   std::vector<Sample> takeAll() {
-    auto all = Reader<PubSubType>::takeAll();
+    auto all = reader_.takeAll();
     std::erase_if(all, [this](const Sample& s) { return s.house_id() != house_id_; });
     return all;
   }
-  using Reader<PubSubType>::aliveWriters;
-  using Reader<PubSubType>::matched;
+  int aliveWriters() const { return reader_.aliveWriters(); }
+  int matched() const { return reader_.matched(); }
   int houseId() const { return house_id_; }
 
  private:
+  Reader<PubSubType> reader_;
   int house_id_;
+};
+
+// The writer of a per-house topic for a known set of houses: each sample goes out on its
+// house's DDS topic.
+template <class PubSubType>
+class HouseWriter {
+ public:
+  using Sample = typename PubSubType::type;
+  HouseWriter(Participant& p, const std::string& topic_name, const std::vector<int>& house_ids) {
+    for (int id : house_ids)
+      writers_.emplace(id, std::make_unique<Writer<PubSubType>>(p, houseTopic(topic_name, id), topic_name));
+  }
+  // False for a house it has no topic for, or when the middleware refused the sample.
+  bool write(const Sample& s) {
+    const auto it = writers_.find(s.house_id());
+    return it != writers_.end() && it->second->write(s);
+  }
+  // Readers matched, summed over the houses' topics.
+  int matched() const {
+    int n = 0;
+    for (const auto& [id, w] : writers_) n += w->matched();
+    return n;
+  }
+
+ private:
+  std::map<int, std::unique_ptr<Writer<PubSubType>>> writers_;
+};
+
+// Every house's samples of a per-house topic (the recorder's view), oldest first per house.
+template <class PubSubType>
+class AllHousesReader {
+ public:
+  using Sample = typename PubSubType::type;
+  AllHousesReader(Participant& p, const std::string& topic_name, const std::vector<int>& house_ids) {
+    for (int id : house_ids) readers_.push_back(std::make_unique<HouseReader<PubSubType>>(p, topic_name, id));
+  }
+  std::vector<Sample> takeAll() {
+    std::vector<Sample> out;
+    for (auto& r : readers_) {
+      auto part = r->takeAll();
+      out.insert(out.end(), std::make_move_iterator(part.begin()), std::make_move_iterator(part.end()));
+    }
+    return out;
+  }
+
+ private:
+  std::vector<std::unique_ptr<HouseReader<PubSubType>>> readers_;
 };
 
 }  // namespace gei::dds

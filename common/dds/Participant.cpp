@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <mutex>
 
-#include "common/dds/HouseIdFilter.h"
 #include <stdexcept>
 
 namespace gei::dds {
@@ -79,12 +78,6 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create DDS participant '" + options.name + "' on domain " +
                              std::to_string(options.domain_id));
-  }
-  // Per-house readers use our filter class; registered everywhere so writers apply it.
-  if (participant_->register_content_filter_factory(HouseIdFilterFactory::kClassName,
-                                                    &HouseIdFilterFactory::instance()) != ReturnCode_t::RETCODE_OK) {
-    factory->delete_participant(participant_);
-    throw std::runtime_error("cannot register the house-id content filter for '" + options.name + "'");
   }
   publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);

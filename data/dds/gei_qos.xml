@@ -2,10 +2,9 @@
 <!-- QoS of every topic (DESIGN.md). State topics are reliable and transient-local so that
      late joiners get the last sample; liveliness (lease 6 s) lets a reader notice a dead
      writer, on the topics whose readers act on it (those grid_sim and the utility write),
-     except the per-house MeterStatus and DispatchSignal: Fast DDS 2.9 filters on the
-     writer side only for writers of infinite liveliness (DataWriterImpl::enable), and with
-     a lease every house received all 85 houses' samples of both (SimClock tells a house
-     that grid_sim is gone). The houses' own writers (FlexibilityRange, MeterReading,
+     except the per-house MeterStatus and DispatchSignal (one DDS topic per house, see
+     common/dds/Endpoints.h; 170 writers asserting liveliness would cost more than they
+     tell: SimClock tells a house that grid_sim is gone). The houses' own writers (FlexibilityRange, MeterReading,
      StepDone) announce none: a missing house is found by the step barrier's deadline, and
      85 participants asserting liveliness to 86 others every 2 s were 3,700 datagrams/s
      and most of the idle CPU.
@@ -89,8 +88,9 @@
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <!-- Asynchronous: a synchronous writer sent each sample in its own datagram to all 85
-             houses (7,225 datagrams a step, ~0.4 s of it); the asynchronous one batches them -->
+        <!-- Asynchronous: grid_sim's 85 writes return at once and go out from Fast DDS's
+             thread while grid_sim carries on (when the topic was shared by all houses, a
+             synchronous writer sent 7,225 datagrams a step) -->
         <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
       </qos>
       <topic>

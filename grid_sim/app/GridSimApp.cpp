@@ -81,16 +81,18 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   const auto profiles = house::loadDayProfiles(s.profiles_dir);
   const auto gei_houses = scenario::geiHouses(s);
 
+  std::vector<int> house_ids;
+  for (const auto& h : s.houses) house_ids.push_back(h.id);
   dds::Participant participant({options_.domain_id, "grid_sim", options_.qos_file});
   dds::Writer<SimClockPubSubType> clock_out(participant, "SimClock");
   dds::Writer<GridStatePubSubType> grid_out(participant, "GridState");
-  dds::Writer<MeterStatusPubSubType> status_out(participant, "MeterStatus");
+  dds::HouseWriter<MeterStatusPubSubType> status_out(participant, "MeterStatus", house_ids);
   dds::Reader<StepDonePubSubType> done_in(participant, "StepDone");
   dds::Reader<MeterReadingPubSubType> meter_in(participant, "MeterReading");
   dds::Reader<ControlPlanPubSubType> plan_in(participant, "ControlPlan");
   // The recorder's own subscriptions: what the houses and the utility tell each other.
   dds::Reader<FlexibilityRangePubSubType> range_in(participant, "FlexibilityRange");
-  dds::Reader<DispatchSignalPubSubType> dispatch_in(participant, "DispatchSignal");
+  dds::AllHousesReader<DispatchSignalPubSubType> dispatch_in(participant, "DispatchSignal", house_ids);
 
   Recorder recorder(options_.out_dir.empty() ? "results" : options_.out_dir, s);
   RunSummary summary(s);

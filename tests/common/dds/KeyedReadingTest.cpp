@@ -27,14 +27,20 @@ bool waitUntil(gei::dds::Participant& p, Pred pred, seconds timeout = seconds(10
 }
 }  // namespace
 
-TEST(dds_Keyed, HouseReaderSeesOnlyItsOwnHouseAcrossManyInstances) {
+TEST(dds_Keyed, HouseReaderSeesOnlyItsOwnHouseAcrossManyHouses) {
   gei::dds::Participant sim({kDomain, "grid_sim", kQos});
   gei::dds::Participant house({kDomain, "house_42", kQos});
-  gei::dds::Writer<MeterStatusPubSubType> writer(sim, "MeterStatus");
+  std::vector<int> ids;
+  for (int id = 1; id <= 85; ++id) ids.push_back(id);
+  gei::dds::HouseWriter<MeterStatusPubSubType> writer(sim, "MeterStatus", ids);
   gei::dds::HouseReader<MeterStatusPubSubType> mine(house, "MeterStatus", 42);
   ASSERT_TRUE(waitUntil(house, [&] { return writer.matched() > 0 && mine.matched() > 0; }));
+  // Matched with house 42's writer only: no other house's sample can reach this process.
+  std::this_thread::sleep_for(milliseconds(300));
+  EXPECT_EQ(mine.matched(), 1);
+  EXPECT_EQ(writer.matched(), 1);
 
-  // 85 houses x 2 steps: far more than Fast DDS's default of 10 instances.
+  // 85 houses x 2 steps, each on its house's topic.
   int written = 0;
   for (int step = 0; step < 2; ++step)
     for (int id = 1; id <= 85; ++id) {
@@ -43,7 +49,7 @@ TEST(dds_Keyed, HouseReaderSeesOnlyItsOwnHouseAcrossManyInstances) {
       m.step(step);
       m.energized(id % 2 == 0);
       m.voltage_pu(1.0);
-      ASSERT_TRUE(writer.write(m)) << "instance " << id << " refused";
+      ASSERT_TRUE(writer.write(m)) << "house " << id << " refused";
       ++written;
     }
   EXPECT_EQ(written, 170);
@@ -58,6 +64,10 @@ TEST(dds_Keyed, HouseReaderSeesOnlyItsOwnHouseAcrossManyInstances) {
   for (const auto& m : got) EXPECT_EQ(m.house_id(), 42);
   EXPECT_EQ(got[0].step(), 0);
   EXPECT_EQ(got[1].step(), 1);
+  // A house the writer has no topic for is refused, not sent anywhere.
+  MeterStatus stranger;
+  stranger.house_id(86);
+  EXPECT_FALSE(writer.write(stranger));
 }
 
 TEST(dds_Keyed, PlainReaderOfAKeyedTopicKeepsEveryHouse) {

@@ -19,13 +19,3 @@ TEST(dds_Participant, UsesTheProfilesUdpTransportAndLeaseNotTheFactoryDefault) {
   EXPECT_EQ(qos.wire_protocol().builtin.discovery_config.leaseDuration.seconds, 10);
   EXPECT_EQ(qos.name().to_string(), "house_1");
 }
-
-// The topics houses read through HouseReader: their writers must filter, or every house
-// receives every house's samples (measured: 7,225 MeterStatus datagrams a step).
-TEST(dds_Participant, PerHouseWritersFilterOnTheWriterSide) {
-  gei::dds::Participant p({kDomain, "grid_sim", kQos});
-  gei::dds::Writer<gei::msg::MeterStatusPubSubType> status(p, "MeterStatus");
-  gei::dds::Writer<gei::msg::DispatchSignalPubSubType> dispatch(p, "DispatchSignal");
-  EXPECT_TRUE(status.filtersOnWriterSide());
-  EXPECT_TRUE(dispatch.filtersOnWriterSide());
-}
