@@ -2,11 +2,11 @@
 
 namespace gei::lockstep {
 
-void StepBarrier::begin(int step, int phase, std::vector<std::string> expected, bool needs_sample,
+void StepBarrier::begin(int step, int phase, std::vector<std::string> expected, Completion completion,
                         Clock::time_point deadline) {
   step_ = step;
   phase_ = phase;
-  needs_sample_ = needs_sample;
+  completion_ = completion;
   deadline_ = deadline;
   expected_ = std::set<std::string>(expected.begin(), expected.end());
   done_.clear();
@@ -21,8 +21,9 @@ bool StepBarrier::stepDone(const std::string& participant, int step, int phase, 
   return true;
 }
 
-bool StepBarrier::sample(const std::string& participant, int step) {
-  if (step != step_ || !needs_sample_ || !expected_.count(participant)) return false;
+bool StepBarrier::sample(const std::string& participant, int step, int phase) {
+  if (step != step_ || phase != phase_ || completion_ == Completion::kStepDone || !expected_.count(participant))
+    return false;
   sampled_.insert(participant);
   return true;
 }
@@ -36,12 +37,20 @@ std::vector<Missing> StepBarrier::missing() const {
   std::vector<Missing> out;
   for (const auto& p : expected_) {
     const bool done = done_.count(p) > 0;
-    const bool sampled = !needs_sample_ || sampled_.count(p) > 0;
-    if (done && sampled) continue;
-    if (!done && !needs_sample_) out.push_back({p, "no StepDone"});
-    else if (!done && !sampled) out.push_back({p, "no StepDone and no sample"});
-    else if (!done) out.push_back({p, "sample but no StepDone"});
-    else out.push_back({p, "StepDone but no sample"});
+    const bool sampled = sampled_.count(p) > 0;
+    switch (completion_) {
+      case Completion::kStepDone:
+        if (!done) out.push_back({p, "no StepDone"});
+        break;
+      case Completion::kSample:
+        if (!sampled) out.push_back({p, done ? "StepDone but no sample" : "no sample"});
+        break;
+      case Completion::kStepDoneAndSample:
+        if (!done && !sampled) out.push_back({p, "no StepDone and no sample"});
+        else if (!done) out.push_back({p, "sample but no StepDone"});
+        else if (!sampled) out.push_back({p, "StepDone but no sample"});
+        break;
+    }
   }
   return out;
 }

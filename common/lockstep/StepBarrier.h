@@ -3,9 +3,11 @@
 // Plain logic, no DDS: the process feeds it the StepDone messages and the data samples
 // it receives, and asks whether the phase is complete or its deadline passed.
 //
-// A participant counts as arrived only when BOTH its StepDone(step, phase) and, where the
-// phase expects one, its data sample for that step are in hand: DDS orders nothing across
-// topics, so a StepDone can overtake the sample it announces.
+// What counts as arrived is set per phase (Completion): its StepDone(step, phase); or that
+// and its data sample for the step (DDS orders nothing across topics, so a StepDone can
+// overtake the sample it announces); or the data sample alone, standing for the StepDone
+// (a house's range or meter reading: one datagram fewer per house and phase; the house
+// still sends a StepDone when it has something to report, ok=false or a note).
 #include <chrono>
 #include <map>
 #include <set>
@@ -21,19 +23,21 @@ struct Missing {
   std::string reason;  // "no StepDone", "StepDone but no sample", ...
 };
 
+enum class Completion { kStepDone, kStepDoneAndSample, kSample };
+
 class StepBarrier {
  public:
   enum class State { kWaiting, kComplete, kTimedOut };
 
-  // Starts waiting for step/phase from `expected` (participant names). With
-  // `needs_sample`, each must also deliver a data sample for the step.
-  void begin(int step, int phase, std::vector<std::string> expected, bool needs_sample,
+  // Starts waiting for step/phase from `expected` (participant names).
+  void begin(int step, int phase, std::vector<std::string> expected, Completion completion,
              Clock::time_point deadline);
 
   // Feed messages. Anything for another step/phase or from an unexpected participant is
-  // ignored and reported by the return value (false) so the caller can log it.
+  // ignored and reported by the return value (false) so the caller can log it. A sample
+  // names the phase whose data it is (2 ranges, 3 plan, 4 meter readings).
   bool stepDone(const std::string& participant, int step, int phase, bool ok);
-  bool sample(const std::string& participant, int step);
+  bool sample(const std::string& participant, int step, int phase);
 
   State poll(Clock::time_point now) const;
   // Who has not arrived (meaningful while waiting or after a time-out), by name.
@@ -46,7 +50,7 @@ class StepBarrier {
  private:
   int step_ = -1;
   int phase_ = -1;
-  bool needs_sample_ = false;
+  Completion completion_ = Completion::kStepDone;
   Clock::time_point deadline_{};
   std::set<std::string> expected_;
   std::set<std::string> done_;

@@ -90,9 +90,13 @@ int AgentApp::run(const std::atomic<bool>& stop) {
         r.lower_kw(range.lower_kw);
         r.upper_kw(range.upper_kw);
         r.fallback(range.fallback);
-        const bool ok = range_out.write(r);
-        if (!ok) log_->error("step {}: FlexibilityRange rejected by the middleware", k);
-        done_out.write(k, 2, ok, range.fallback ? "range fallback" : "");
+        // The range stands for this phase's StepDone; one is sent only with something to
+        // report, before the range so that it is in hand when the range completes the barrier.
+        if (range.fallback) done_out.write(k, 2, true, "range fallback");
+        if (!range_out.write(r)) {
+          log_->error("step {}: FlexibilityRange rejected by the middleware", k);
+          done_out.write(k, 2, false, "FlexibilityRange rejected by the middleware");
+        }
         ranges_done = k;
       }
       if (clock->phase() == 4 && operated < k && pending_step < 0) {
@@ -134,8 +138,12 @@ int AgentApp::run(const std::atomic<bool>& stop) {
       m.step(k);
       m.p_kw(meter.p_kw);
       m.q_kvar(meter.q_kvar);
-      const bool ok = meter_out.write(m);
-      done_out.write(k, 4, ok, note);
+      // As in phase 2: the reading stands for the StepDone, sent (first) only with a note.
+      if (!note.empty()) done_out.write(k, 4, true, note);
+      if (!meter_out.write(m)) {
+        log_->error("step {}: MeterReading rejected by the middleware", k);
+        done_out.write(k, 4, false, "MeterReading rejected by the middleware");
+      }
       operated = k;
       pending_step = -1;
       status_by_step.erase(status_by_step.begin(), status_by_step.upper_bound(k));

@@ -128,14 +128,17 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
         continue;
       }
       record(m.step()).meter[m.house_id()] = m;
-      barrier.sample(houseName(m.house_id()), m.step());
+      barrier.sample(houseName(m.house_id()), m.step(), 4);
     }
     for (auto& p : plan_in.takeAll()) {
       record(p.step()).plan = p;
-      barrier.sample(kUtility, p.step());
+      barrier.sample(kUtility, p.step(), 3);
     }
     for (auto& r : range_in.takeAll())
-      if (s.house(r.house_id()) != nullptr) record(r.step()).ranges[r.house_id()] = r;
+      if (s.house(r.house_id()) != nullptr) {
+        record(r.step()).ranges[r.house_id()] = r;
+        barrier.sample(houseName(r.house_id()), r.step(), 2);
+      }
     for (auto& d : dispatch_in.takeAll())
       if (s.house(d.house_id()) != nullptr) record(d.step()).dispatch[d.house_id()] = d;
   };
@@ -146,13 +149,17 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     return names;
   };
   // Waits for the barrier; returns false on stop. Declares missing houses absent.
-  auto await = [&](int k, int phase, std::vector<std::string> expected, bool needs_sample, double deadline_s) {
-    barrier.begin(k, phase, expected, needs_sample, lockstep::Clock::now() + duration_cast<lockstep::Clock::duration>(duration<double>(deadline_s)));
+  // Phase 2 and 4: a house's range / meter reading stands for its StepDone (it sends one
+  // only to report a failure or a note); phase 3: the utility's StepDone and its plan.
+  auto await = [&](int k, int phase, std::vector<std::string> expected, lockstep::Completion completion,
+                   double deadline_s) {
+    barrier.begin(k, phase, expected, completion, lockstep::Clock::now() + duration_cast<lockstep::Clock::duration>(duration<double>(deadline_s)));
     // Samples that arrived before the barrier began still count.
-    if (needs_sample) {
+    if (k >= 0) {
       auto& r = record(k);
-      for (const auto& [id, _] : r.meter) barrier.sample(houseName(id), k);
-      if (r.plan) barrier.sample(kUtility, k);
+      for (const auto& [id, _] : r.ranges) barrier.sample(houseName(id), k, 2);
+      if (r.plan) barrier.sample(kUtility, k, 3);
+      for (const auto& [id, _] : r.meter) barrier.sample(houseName(id), k, 4);
     }
     for (const auto& d : record(k).done) barrier.stepDone(d.participant(), d.step(), d.phase(), d.ok());
     while (!stop.load()) {
@@ -195,7 +202,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   everyone.push_back(kUtility);
   log_->info("waiting for {} participants (deadline {:.0f} s)", everyone.size(), s.runtime.startup_deadline_s);
   const auto t_start = steady_clock::now();
-  if (!await(-1, 0, everyone, false, s.runtime.startup_deadline_s)) return kExitInterrupted;
+  if (!await(-1, 0, everyone, lockstep::Completion::kStepDone, s.runtime.startup_deadline_s)) return kExitInterrupted;
   const double startup_s = duration<double>(steady_clock::now() - t_start).count();
   log_->info("all participants ready after {:.2f} s ({} absent)", startup_s, absent.size());
 
@@ -268,13 +275,13 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     // 2. Ranges.
     auto tp = steady_clock::now();
     publishClock(k, 2);
-    if (!await(k, 2, liveHouses(), false, s.runtime.phase_deadline_s)) break;
+    if (!await(k, 2, liveHouses(), lockstep::Completion::kSample, s.runtime.phase_deadline_s)) break;
     phase_s[2] += duration<double>(steady_clock::now() - tp).count();
 
     // 3. Plan.
     tp = steady_clock::now();
     publishClock(k, 3);
-    if (utility_alive && !await(k, 3, {kUtility}, true, s.runtime.plan_deadline_s)) break;
+    if (utility_alive && !await(k, 3, {kUtility}, lockstep::Completion::kStepDoneAndSample, s.runtime.plan_deadline_s)) break;
     phase_s[3] += duration<double>(steady_clock::now() - tp).count();
     if (rec.plan) {
       const auto& p = *rec.plan;
@@ -328,7 +335,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     // 4. Operation.
     tp = steady_clock::now();
     publishClock(k, 4);
-    if (!await(k, 4, liveHouses(), true, s.runtime.phase_deadline_s)) break;
+    if (!await(k, 4, liveHouses(), lockstep::Completion::kSample, s.runtime.phase_deadline_s)) break;
     phase_s[4] += duration<double>(steady_clock::now() - tp).count();
 
     // 5. What happens during the step.

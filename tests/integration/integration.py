@@ -75,12 +75,17 @@ def test_lockstep_sequence():
         ks = str(k)
         phases = [c["phase"] for c in clock if c["step"] == ks]
         check(phases == ["2", "3", "4"], f"step {k}: clock phases {phases}, expected 2,3,4")
-        for phase, who in (("2", [f"house_{h}" for h in HOUSES]), ("3", ["utility"]),
-                           ("4", [f"house_{h}" for h in HOUSES])):
-            got = sorted(d["participant"] for d in done if d["step"] == ks and d["phase"] == phase)
-            check(got == sorted(who), f"step {k} phase {phase}: StepDone from {got}, expected {sorted(who)}")
-            check(all(d["ok"] == "1" for d in done if d["step"] == ks and d["phase"] == phase),
-                  f"step {k} phase {phase}: a StepDone says not ok")
+        # Phase 3 ends on the utility's StepDone; in phases 2 and 4 a house's range and
+        # meter reading stand for its StepDone, which it sends only with a note.
+        got = sorted(d["participant"] for d in done if d["step"] == ks and d["phase"] == "3")
+        check(got == ["utility"], f"step {k} phase 3: StepDone from {got}, expected the utility's")
+        for phase in ("2", "4"):
+            for d in done:
+                if d["step"] == ks and d["phase"] == phase:
+                    check(d["participant"] in [f"house_{h}" for h in HOUSES] and d["note"] != "",
+                          f"step {k} phase {phase}: a StepDone without a note from {d['participant']}")
+        check(all(d["ok"] == "1" for d in done if d["step"] == ks),
+              f"step {k}: a StepDone says not ok")
         rk = [x for x in ranges if x["step"] == ks]
         check(len(rk) == 5 * 12, f"step {k}: {len(rk)} range rows, expected 5 houses x 12 intervals")
         check(all(float(x["lower_kw"]) <= float(x["upper_kw"]) + 1e-9 for x in rk), f"step {k}: lower > upper")
