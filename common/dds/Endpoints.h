@@ -5,9 +5,10 @@
 // The per-house topics of DESIGN.md (MeterStatus, DispatchSignal) travel on one DDS topic
 // per house, "<Topic>.house_<id>", same type and QoS: a house's reader is matched with its
 // own writer only, so no other house's sample ever reaches its process. One keyed topic
-// with writer-side content filters did that too, but Fast DDS's reliability protocol then
-// sent every house a GAP and a heartbeat for every other house's sample (about 7,000
-// datagrams a step from grid_sim and as many from the utility).
+// with writer-side content filters kept the data away too (once the writers had no
+// liveliness lease: Fast DDS 2.9 filters only then), but its reliability protocol sent
+// every house a GAP and a heartbeat for every other house's sample (about 2,000 sends a
+// step from grid_sim and as many from the utility).
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
