@@ -9,9 +9,9 @@ foreach(_idl ${GEI_IDL_FILES})
     OUTPUT ${_out}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen_dir}
     # -replace: without it a second run silently keeps stale files.
-    # No -typeobject: our house-id filter reads the serialized key and needs no TypeObjects,
-    # and with them every generated constructor (each sample, each BusVoltage of a
-    # GridState) re-registers all 28 TypeObjects: 8-17 % of a house process's CPU.
+    # No -typeobject: nothing here needs TypeObjects (types match by name), and with them
+    # every generated constructor (each sample, each BusVoltage of a GridState)
+    # re-registers all 28 TypeObjects: 8-17 % of a house process's CPU.
     COMMAND ${FASTDDSGEN} -replace -d ${_gen_dir} ${CMAKE_CURRENT_SOURCE_DIR}/${_idl}.idl
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_idl}.idl
     COMMENT "fastddsgen ${_idl}.idl"

@@ -24,4 +24,10 @@ const HouseSpec* Scenario::house(int id) const {
   return nullptr;
 }
 
+std::vector<int> Scenario::houseIds() const {
+  std::vector<int> ids;
+  for (const auto& h : houses) ids.push_back(h.id);
+  return ids;
+}
+
 }  // namespace gei::scenario

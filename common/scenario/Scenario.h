@@ -134,6 +134,7 @@ struct Scenario {
   int blockIndex(const std::string& name) const;  // -1 if none
   int blockOfBus(const std::string& bus) const;   // -1 if none
   const HouseSpec* house(int id) const;
+  std::vector<int> houseIds() const;  // in the scenario's order
 };
 
 }  // namespace gei::scenario

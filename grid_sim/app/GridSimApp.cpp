@@ -81,8 +81,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   const auto profiles = house::loadDayProfiles(s.profiles_dir);
   const auto gei_houses = scenario::geiHouses(s);
 
-  std::vector<int> house_ids;
-  for (const auto& h : s.houses) house_ids.push_back(h.id);
+  const std::vector<int> house_ids = s.houseIds();
   dds::Participant participant({options_.domain_id, "grid_sim", options_.qos_file});
   dds::Writer<SimClockPubSubType> clock_out(participant, "SimClock");
   dds::Writer<GridStatePubSubType> grid_out(participant, "GridState");

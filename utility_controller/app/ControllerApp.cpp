@@ -74,9 +74,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
   dds::Reader<GridStatePubSubType> grid_in(participant, "GridState");
   dds::Reader<FlexibilityRangePubSubType> range_in(participant, "FlexibilityRange");
   dds::Writer<ControlPlanPubSubType> plan_out(participant, "ControlPlan");
-  std::vector<int> house_ids;
-  for (const auto& h : scenario_.houses) house_ids.push_back(h.id);
-  dds::HouseWriter<DispatchSignalPubSubType> dispatch_out(participant, "DispatchSignal", house_ids);
+  dds::HouseWriter<DispatchSignalPubSubType> dispatch_out(participant, "DispatchSignal", scenario_.houseIds());
   dds::StepDoneWriter done_out(participant, me);
   done_out.write(-1, 0, true, policy_name_);
 

@@ -2,9 +2,7 @@
 // silently add the shared-memory transport and its own lease times).
 #include <gtest/gtest.h>
 
-#include "common/dds/Endpoints.h"
 #include "common/dds/Participant.h"
-#include "idl/GeiTopicsPubSubTypes.h"
 
 namespace {
 constexpr int kDomain = 173;
