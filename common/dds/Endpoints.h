@@ -11,7 +11,9 @@
 // step from grid_sim and as many from the utility).
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -76,11 +78,26 @@ class Reader {
     p.attach(cond);
   }
   ~Reader() {
-    participant_.detach(reader_->get_statuscondition());
+    if (listener_) reader_->set_listener(nullptr);
+    else participant_.detach(reader_->get_statuscondition());
     participant_.subscriber().delete_datareader(reader_);
   }
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
+
+  // From now on, hands every new sample to `on_samples` on Fast DDS's receive thread
+  // instead of waking the participant's WaitSet (first those already waiting, on this
+  // thread). A sample then costs its process one thread wake-up instead of two, and a
+  // wake-up is the largest cost a house process has in this VM (perf: a third of its CPU
+  // is spent switching threads). `on_samples` runs with this reader's lock held: it must
+  // not take from other readers, and whatever it locks must never be held by a thread
+  // that then takes from this reader.
+  void onSamples(std::function<void(std::vector<Sample>)> on_samples) {
+    if (!listener_) participant_.detach(reader_->get_statuscondition());
+    listener_ = std::make_unique<Listener>(*this, std::move(on_samples));
+    reader_->set_listener(listener_.get(), eprosima::fastdds::dds::StatusMask::data_available());
+    if (auto waiting = takeAll(); !waiting.empty()) listener_->on_samples(std::move(waiting));
+  }
 
   // Takes every valid sample waiting (oldest first).
   std::vector<Sample> takeAll() {
@@ -106,8 +123,17 @@ class Reader {
 
  private:
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
+  struct Listener : eprosima::fastdds::dds::DataReaderListener {
+    Listener(Reader& r, std::function<void(std::vector<Sample>)> f) : reader(r), on_samples(std::move(f)) {}
+    void on_data_available(eprosima::fastdds::dds::DataReader*) override {
+      if (auto samples = reader.takeAll(); !samples.empty()) on_samples(std::move(samples));
+    }
+    Reader& reader;
+    std::function<void(std::vector<Sample>)> on_samples;
+  };
   Participant& participant_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::unique_ptr<Listener> listener_;
 };
 
 // The reader of one house on a per-house topic: the house id is fixed at construction;
@@ -118,16 +144,22 @@ class HouseReader {
   using Sample = typename PubSubType::type;
   HouseReader(Participant& p, const std::string& topic_name, int house_id)
       : reader_(p, houseTopic(topic_name, house_id), topic_name), house_id_(house_id) {}
-  std::vector<Sample> takeAll() {
-    auto all = reader_.takeAll();
-    std::erase_if(all, [this](const Sample& s) { return s.house_id() != house_id_; });
-    return all;
+  std::vector<Sample> takeAll() { return ownOnly(reader_.takeAll()); }
+  // As Reader::onSamples, with this house's samples only.
+  void onSamples(std::function<void(std::vector<Sample>)> on_samples) {
+    reader_.onSamples([this, f = std::move(on_samples)](std::vector<Sample> all) {
+      if (auto own = ownOnly(std::move(all)); !own.empty()) f(std::move(own));
+    });
   }
   int aliveWriters() const { return reader_.aliveWriters(); }
   int matched() const { return reader_.matched(); }
   int houseId() const { return house_id_; }
 
  private:
+  std::vector<Sample> ownOnly(std::vector<Sample> all) const {
+    std::erase_if(all, [this](const Sample& s) { return s.house_id() != house_id_; });
+    return all;
+  }
   Reader<PubSubType> reader_;
   int house_id_;
 };
@@ -165,6 +197,10 @@ class AllHousesReader {
   using Sample = typename PubSubType::type;
   AllHousesReader(Participant& p, const std::string& topic_name, const std::vector<int>& house_ids) {
     for (int id : house_ids) readers_.push_back(std::make_unique<HouseReader<PubSubType>>(p, topic_name, id));
+  }
+  // As Reader::onSamples, for every house's topic.
+  void onSamples(const std::function<void(std::vector<Sample>)>& on_samples) {
+    for (auto& r : readers_) r->onSamples(on_samples);
   }
   std::vector<Sample> takeAll() {
     std::vector<Sample> out;

@@ -46,6 +46,7 @@ class StepBarrier {
   std::vector<std::string> failed() const;
   int step() const { return step_; }
   int phase() const { return phase_; }
+  Clock::time_point deadline() const { return deadline_; }
 
  private:
   int step_ = -1;

@@ -2,7 +2,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <thread>
 
 #include "common/core/ExitCode.h"
@@ -32,7 +35,155 @@ AgentApp::AgentApp(const runtime::NodeOptions& options, scenario::Scenario scena
     : options_(options), scenario_(std::move(scenario)), house_id_(house_id),
       house_(std::move(house)), log_(std::move(log)) {}
 
+namespace {
+// One house's side of the lockstep, fed with samples as they arrive (on Fast DDS's receive
+// thread) and with the time (on the main thread); the caller serializes the calls.
+class HouseLoop {
+ public:
+  HouseLoop(const scenario::Scenario& s, int house_id, HouseBehaviour& house, spdlog::logger& log,
+            dds::Writer<FlexibilityRangePubSubType>& range_out, dds::Writer<MeterReadingPubSubType>& meter_out,
+            dds::StepDoneWriter& done_out, std::string out_dir)
+      : s_(s), house_id_(house_id), house_(house), log_(log), range_out_(range_out), meter_out_(meter_out),
+        done_out_(done_out), out_dir_(std::move(out_dir)),
+        // How long phase 4 waits for this step's MeterStatus/DispatchSignal after the clock:
+        // they were written before the clock, so only transport delay is waited for.
+        sample_wait_(std::min(10.0, s.runtime.phase_deadline_s / 2)) {}
+
+  // The run's exit code once it is decided.
+  const std::optional<int>& result() const { return result_; }
+  bool clockSeen() const { return clock_seen_; }
+
+  void onClocks(const std::vector<gei::msg::SimClock>& clocks) {
+    for (const auto& c : clocks)
+      if (!result_) onClock(c);
+    tryOperate();
+  }
+  void onStatus(std::vector<gei::msg::MeterStatus> samples) {
+    for (auto& m : samples) status_by_step_[m.step()] = std::move(m);
+    tryOperate();
+  }
+  void onDispatch(std::vector<gei::msg::DispatchSignal> samples) {
+    for (auto& d : samples) dispatch_by_step_[d.step()] = std::move(d);
+    tryOperate();
+  }
+  // The clock's own checks: grid_sim never seen or gone, and phase 4's wait for samples.
+  void onTimer(duration<double> since_start, bool grid_sim_gone) {
+    if (result_) return;
+    const auto startup_deadline = duration<double>(s_.runtime.startup_deadline_s * 2);
+    if (!clock_seen_ && since_start > startup_deadline) {
+      log_.error("no SimClock from grid_sim within {:.0f} s; giving up", startup_deadline.count());
+      result_ = kExitRuntimeError;
+    } else if (clock_seen_ && grid_sim_gone) {
+      log_.error("grid_sim is gone (SimClock writer lost); stopping");
+      result_ = kExitRuntimeError;
+    } else {
+      tryOperate();
+    }
+  }
+
+ private:
+  void onClock(const gei::msg::SimClock& clock) {
+    clock_seen_ = true;
+    const std::string me = "house_" + std::to_string(house_id_);
+    if (clock.phase() == 0) {
+      log_.info("run finished at step {}", clock.step());
+      house_.writePrivateLog(out_dir_.empty() ? "" : out_dir_ + "/houses/" + me + ".csv");
+      result_ = kExitOk;
+      return;
+    }
+    const int k = clock.step();
+    if (clock.phase() == 2 && ranges_done_ < k) {
+      const auto range = house_.estimateRange(clock.sim_time_s(), clock.dt_s(), s_.horizon);
+      gei::msg::FlexibilityRange r;
+      r.house_id(house_id_);
+      r.step(k);
+      r.lower_kw(range.lower_kw);
+      r.upper_kw(range.upper_kw);
+      r.fallback(range.fallback);
+      // The range stands for this phase's StepDone; one is sent only with something to
+      // report, before the range so that it is in hand when the range completes the barrier.
+      if (range.fallback) done_out_.write(k, 2, true, "range fallback");
+      if (!range_out_.write(r)) {
+        log_.error("step {}: FlexibilityRange rejected by the middleware", k);
+        done_out_.write(k, 2, false, "FlexibilityRange rejected by the middleware");
+      }
+      ranges_done_ = k;
+    }
+    if (clock.phase() == 4 && operated_ < k && pending_step_ < 0) {
+      pending_step_ = k;
+      pending_since_ = steady_clock::now();
+    }
+  }
+
+  // Phase 4 of step k: operate once this step's MeterStatus is in hand (and the
+  // DispatchSignal, if energized), or after a short wait.
+  void tryOperate() {
+    if (pending_step_ < 0 || result_) return;
+    const int k = pending_step_;
+    auto st = status_by_step_.find(k);
+    auto dp = dispatch_by_step_.find(k);
+    const bool waited_out = steady_clock::now() - pending_since_ > sample_wait_;
+    const bool energized = st != status_by_step_.end() && st->second.energized();
+    if (st == status_by_step_.end() && !waited_out) return;
+    if (energized && dp == dispatch_by_step_.end() && !waited_out) return;
+    std::string note;
+    if (st == status_by_step_.end()) note = "no MeterStatus for this step; operating unserved";
+    const std::vector<double>* dispatch = nullptr;
+    if (energized && dp != dispatch_by_step_.end() && dp->second.served()) {
+      const auto why = checkDispatch(dp->second.p_ref_kw(), s_.horizon);
+      if (why.empty()) {
+        dispatch = &dp->second.p_ref_kw();
+      } else {
+        note = "dispatch rejected: " + why;
+        log_.warn("step {}: {}", k, note);
+      }
+    }
+    auto meter = house_.operate(s_.stepTime(k), s_.dt_s, energized, dispatch);
+    if (!meter.note.empty()) note += (note.empty() ? "" : "; ") + meter.note;
+    gei::msg::MeterReading m;
+    m.house_id(house_id_);
+    m.step(k);
+    m.p_kw(meter.p_kw);
+    m.q_kvar(meter.q_kvar);
+    // As in phase 2: the reading stands for the StepDone, sent (first) only with a note.
+    if (!note.empty()) done_out_.write(k, 4, true, note);
+    if (!meter_out_.write(m)) {
+      log_.error("step {}: MeterReading rejected by the middleware", k);
+      done_out_.write(k, 4, false, "MeterReading rejected by the middleware");
+    }
+    operated_ = k;
+    pending_step_ = -1;
+    status_by_step_.erase(status_by_step_.begin(), status_by_step_.upper_bound(k));
+    dispatch_by_step_.erase(dispatch_by_step_.begin(), dispatch_by_step_.upper_bound(k));
+  }
+
+  const scenario::Scenario& s_;
+  int house_id_;
+  HouseBehaviour& house_;
+  spdlog::logger& log_;
+  dds::Writer<FlexibilityRangePubSubType>& range_out_;
+  dds::Writer<MeterReadingPubSubType>& meter_out_;
+  dds::StepDoneWriter& done_out_;
+  std::string out_dir_;
+  duration<double> sample_wait_;
+  std::map<int, gei::msg::MeterStatus> status_by_step_;
+  std::map<int, gei::msg::DispatchSignal> dispatch_by_step_;
+  int ranges_done_ = -1, operated_ = -1;
+  bool clock_seen_ = false;
+  // The step whose operation (phase 4) is pending, or -1, and since when.
+  int pending_step_ = -1;
+  steady_clock::time_point pending_since_{};
+  std::optional<int> result_;
+};
+}  // namespace
+
 int AgentApp::run(const std::atomic<bool>& stop) {
+  // The samples drive the house from Fast DDS's receive thread (Reader::onSamples); this
+  // thread only watches the time. `mutex` serializes the two and outlives the readers.
+  std::mutex mutex;
+  std::condition_variable finished;
+  bool closed = false;
+
   const std::string me = "house_" + std::to_string(house_id_);
   dds::Participant participant({options_.domain_id, me, options_.qos_file});
   dds::Reader<SimClockPubSubType> clock_in(participant, "SimClock");
@@ -41,116 +192,39 @@ int AgentApp::run(const std::atomic<bool>& stop) {
   dds::Writer<FlexibilityRangePubSubType> range_out(participant, "FlexibilityRange");
   dds::Writer<MeterReadingPubSubType> meter_out(participant, "MeterReading");
   dds::StepDoneWriter done_out(participant, me);
+  HouseLoop loop(scenario_, house_id_, *house_, *log_, range_out, meter_out, done_out, options_.out_dir);
 
   done_out.write(-1, 0, true, house_->hasGei() ? "gei" : "passive");
 
-  const int horizon = scenario_.horizon;
-  std::map<int, gei::msg::MeterStatus> status_by_step;
-  std::map<int, gei::msg::DispatchSignal> dispatch_by_step;
-  int ranges_done = -1, operated = -1;
-  bool clock_seen = false;
+  // Runs `f` on the loop unless the run is over; wakes this thread when it decides the end.
+  auto feed = [&](auto&& f) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (closed || loop.result()) return;
+    f();
+    if (loop.result()) finished.notify_all();
+  };
+  clock_in.onSamples([&](std::vector<gei::msg::SimClock> c) { feed([&] { loop.onClocks(c); }); });
+  status_in.onSamples([&](std::vector<gei::msg::MeterStatus> m) { feed([&] { loop.onStatus(std::move(m)); }); });
+  dispatch_in.onSamples([&](std::vector<gei::msg::DispatchSignal> d) { feed([&] { loop.onDispatch(std::move(d)); }); });
+
   const auto started = steady_clock::now();
-  const auto startup_deadline = duration<double>(scenario_.runtime.startup_deadline_s * 2);
-  // How long phase 4 waits for this step's MeterStatus/DispatchSignal after the clock:
-  // they were written before the clock, so only transport delay is waited for.
-  const auto sample_wait = duration<double>(std::min(10.0, scenario_.runtime.phase_deadline_s / 2));
-  // The step whose operation (phase 4) is pending, or -1, and since when.
-  int pending_step = -1;
-  steady_clock::time_point pending_since{};
-
+  int rc = kExitInterrupted;
   while (!stop.load()) {
-    participant.waitForData(milliseconds(100));
-    for (auto& s : status_in.takeAll()) status_by_step[s.step()] = s;
-    for (auto& d : dispatch_in.takeAll()) dispatch_by_step[d.step()] = d;
-    std::optional<gei::msg::SimClock> clock;
-    for (auto& c : clock_in.takeAll()) clock = c;
-
-    if (!clock_seen && !clock) {
-      if (steady_clock::now() - started > startup_deadline) {
-        log_->error("no SimClock from grid_sim within {:.0f} s; giving up",
-                    startup_deadline.count());
-        return kExitRuntimeError;
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      finished.wait_for(lock, milliseconds(100), [&] { return loop.result().has_value(); });
+      if (loop.result()) {
+        rc = *loop.result();
+        break;
       }
-      continue;
     }
-    if (clock) {
-      clock_seen = true;
-      if (clock->phase() == 0) {
-        log_->info("run finished at step {}", clock->step());
-        house_->writePrivateLog(options_.out_dir.empty() ? "" : options_.out_dir + "/houses/" + me + ".csv");
-        return kExitOk;
-      }
-      const int k = clock->step();
-      const SimSeconds t_k = clock->sim_time_s();
-      if (clock->phase() == 2 && ranges_done < k) {
-        const auto range = house_->estimateRange(t_k, clock->dt_s(), horizon);
-        gei::msg::FlexibilityRange r;
-        r.house_id(house_id_);
-        r.step(k);
-        r.lower_kw(range.lower_kw);
-        r.upper_kw(range.upper_kw);
-        r.fallback(range.fallback);
-        // The range stands for this phase's StepDone; one is sent only with something to
-        // report, before the range so that it is in hand when the range completes the barrier.
-        if (range.fallback) done_out.write(k, 2, true, "range fallback");
-        if (!range_out.write(r)) {
-          log_->error("step {}: FlexibilityRange rejected by the middleware", k);
-          done_out.write(k, 2, false, "FlexibilityRange rejected by the middleware");
-        }
-        ranges_done = k;
-      }
-      if (clock->phase() == 4 && operated < k && pending_step < 0) {
-        pending_step = k;
-        pending_since = steady_clock::now();
-      }
-    } else if (clock_in.aliveWriters() == 0 && clock_seen && clock_in.matched() == 0) {
-      log_->error("grid_sim is gone (SimClock writer lost); stopping");
-      return kExitRuntimeError;
-    }
-
-    // Phase 4 of step k: operate once this step's MeterStatus is in hand (and the
-    // DispatchSignal, if energized), or after a short wait.
-    if (pending_step >= 0) {
-      const int k = pending_step;
-      auto st = status_by_step.find(k);
-      auto dp = dispatch_by_step.find(k);
-      const bool waited_out = steady_clock::now() - pending_since > sample_wait;
-      const bool energized = st != status_by_step.end() && st->second.energized();
-      if (st == status_by_step.end() && !waited_out) continue;
-      if (energized && dp == dispatch_by_step.end() && !waited_out) continue;
-      std::string note;
-      if (st == status_by_step.end()) note = "no MeterStatus for this step; operating unserved";
-      const std::vector<double>* dispatch = nullptr;
-      if (energized && dp != dispatch_by_step.end() && dp->second.served()) {
-        const auto why = checkDispatch(dp->second.p_ref_kw(), horizon);
-        if (why.empty()) {
-          dispatch = &dp->second.p_ref_kw();
-        } else {
-          note = "dispatch rejected: " + why;
-          log_->warn("step {}: {}", k, note);
-        }
-      }
-      const SimSeconds t_k = scenario_.stepTime(k);
-      auto meter = house_->operate(t_k, scenario_.dt_s, energized, dispatch);
-      if (!meter.note.empty()) note += (note.empty() ? "" : "; ") + meter.note;
-      gei::msg::MeterReading m;
-      m.house_id(house_id_);
-      m.step(k);
-      m.p_kw(meter.p_kw);
-      m.q_kvar(meter.q_kvar);
-      // As in phase 2: the reading stands for the StepDone, sent (first) only with a note.
-      if (!note.empty()) done_out.write(k, 4, true, note);
-      if (!meter_out.write(m)) {
-        log_->error("step {}: MeterReading rejected by the middleware", k);
-        done_out.write(k, 4, false, "MeterReading rejected by the middleware");
-      }
-      operated = k;
-      pending_step = -1;
-      status_by_step.erase(status_by_step.begin(), status_by_step.upper_bound(k));
-      dispatch_by_step.erase(dispatch_by_step.begin(), dispatch_by_step.upper_bound(k));
-    }
+    // Liveliness is read outside the mutex: the reader's lock is never taken under it.
+    const bool gone = clock_in.aliveWriters() == 0 && clock_in.matched() == 0;
+    feed([&] { loop.onTimer(steady_clock::now() - started, gone); });
   }
-  return kExitInterrupted;
+  std::lock_guard<std::mutex> lock(mutex);
+  closed = true;  // callbacks still in flight return at once; the readers go next
+  return rc;
 }
 
 }  // namespace gei::agent

@@ -1,7 +1,7 @@
 #pragma once
 // The gei_agent process: one house on the DDS bus. It reads only its own MeterStatus and
 // DispatchSignal (HouseReader), publishes its FlexibilityRange (phase 2) and MeterReading
-// (phase 4), and acknowledges every phase with StepDone.
+// (phase 4), which stand for its StepDone (sent only with a note or a failure).
 #include <spdlog/logger.h>
 
 #include <atomic>

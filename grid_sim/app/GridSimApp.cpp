@@ -10,6 +10,7 @@
 
 #include "common/core/ExitCode.h"
 #include "common/dds/Endpoints.h"
+#include "common/dds/SampleQueue.h"
 #include "common/lockstep/StepBarrier.h"
 #include "common/scenario/ScenarioLoader.h"
 #include "gei_agent/house/DayProfiles.h"
@@ -86,12 +87,15 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   dds::Writer<SimClockPubSubType> clock_out(participant, "SimClock");
   dds::Writer<GridStatePubSubType> grid_out(participant, "GridState");
   dds::HouseWriter<MeterStatusPubSubType> status_out(participant, "MeterStatus", house_ids);
-  dds::Reader<StepDonePubSubType> done_in(participant, "StepDone");
-  dds::Reader<MeterReadingPubSubType> meter_in(participant, "MeterReading");
-  dds::Reader<ControlPlanPubSubType> plan_in(participant, "ControlPlan");
+  // Every subscription is queued on the receive thread; this thread sleeps on `bell`.
+  dds::Doorbell bell;
+  dds::QueuedReader<dds::Reader<StepDonePubSubType>> done_in(bell, participant, "StepDone");
+  dds::QueuedReader<dds::Reader<MeterReadingPubSubType>> meter_in(bell, participant, "MeterReading");
+  dds::QueuedReader<dds::Reader<ControlPlanPubSubType>> plan_in(bell, participant, "ControlPlan");
   // The recorder's own subscriptions: what the houses and the utility tell each other.
-  dds::Reader<FlexibilityRangePubSubType> range_in(participant, "FlexibilityRange");
-  dds::AllHousesReader<DispatchSignalPubSubType> dispatch_in(participant, "DispatchSignal", house_ids);
+  dds::QueuedReader<dds::Reader<FlexibilityRangePubSubType>> range_in(bell, participant, "FlexibilityRange");
+  dds::QueuedReader<dds::AllHousesReader<DispatchSignalPubSubType>> dispatch_in(bell, participant, "DispatchSignal",
+                                                                               house_ids);
 
   Recorder recorder(options_.out_dir.empty() ? "results" : options_.out_dir, s);
   RunSummary summary(s);
@@ -162,6 +166,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     }
     for (const auto& d : record(k).done) barrier.stepDone(d.participant(), d.step(), d.phase(), d.ok());
     while (!stop.load()) {
+      bell.reset();
       pump();
       const auto st = barrier.poll(lockstep::Clock::now());
       if (st == StepBarrier::State::kComplete) return true;
@@ -179,7 +184,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
         }
         return true;
       }
-      participant.waitForData(milliseconds(50));
+      // Each missing participant sends at least one sample: fewer cannot complete the phase.
+      bell.waitFor(barrier.missing().size(), std::min(barrier.deadline(), lockstep::Clock::now() + milliseconds(100)));
     }
     return false;
   };
@@ -385,11 +391,12 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     // travel between the other nodes, so that the files do not depend on timing.
     const auto rec_deadline = steady_clock::now() + seconds(5);
     while (steady_clock::now() < rec_deadline && !stop.load()) {
+      bell.reset();
       pump();
       size_t expected_ranges = 0;
       for (const auto& h : s.houses) expected_ranges += absent.count(h.id) ? 0 : 1;
       if (rec.ranges.size() >= expected_ranges && (!utility_alive || rec.dispatch.size() >= s.houses.size())) break;
-      participant.waitForData(milliseconds(20));
+      bell.waitFor(1, steady_clock::now() + milliseconds(20));
     }
     recorder.record(rec);
     recorder.recordHouses(rec, gei_houses, served);

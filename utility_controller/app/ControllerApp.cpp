@@ -6,6 +6,7 @@
 
 #include "common/core/ExitCode.h"
 #include "common/dds/Endpoints.h"
+#include "common/dds/SampleQueue.h"
 #include "common/dds/StepDoneWriter.h"
 #include "idl/GeiTopicsPubSubTypes.h"
 
@@ -70,9 +71,13 @@ ControllerApp::ControllerApp(const runtime::NodeOptions& options, scenario::Scen
 int ControllerApp::run(const std::atomic<bool>& stop) {
   const std::string me = "utility";
   dds::Participant participant({options_.domain_id, me, options_.qos_file});
-  dds::Reader<SimClockPubSubType> clock_in(participant, "SimClock");
-  dds::Reader<GridStatePubSubType> grid_in(participant, "GridState");
-  dds::Reader<FlexibilityRangePubSubType> range_in(participant, "FlexibilityRange");
+  // Samples are queued on the receive thread. This thread wakes for the clock and the
+  // GridState (`bell`); the 85 ranges of a step wait quietly (`ranges_bell` is never waited
+  // on): they were all written before grid_sim ends phase 2, and woke it 30 times a step.
+  dds::Doorbell bell, ranges_bell;
+  dds::QueuedReader<dds::Reader<SimClockPubSubType>> clock_in(bell, participant, "SimClock");
+  dds::QueuedReader<dds::Reader<GridStatePubSubType>> grid_in(bell, participant, "GridState");
+  dds::QueuedReader<dds::Reader<FlexibilityRangePubSubType>> range_in(ranges_bell, participant, "FlexibilityRange");
   dds::Writer<ControlPlanPubSubType> plan_out(participant, "ControlPlan");
   dds::HouseWriter<DispatchSignalPubSubType> dispatch_out(participant, "DispatchSignal", scenario_.houseIds());
   dds::StepDoneWriter done_out(participant, me);
@@ -91,7 +96,9 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
   const auto range_wait = duration<double>(std::min(10.0, scenario_.runtime.phase_deadline_s / 2));
 
   while (!stop.load()) {
-    participant.waitForData(milliseconds(100));
+    // While phase 3 waits for its inputs, they are looked for every 5 ms.
+    bell.waitFor(1, steady_clock::now() + milliseconds(planning_started ? 5 : 100));
+    bell.reset();
     for (auto& g : grid_in.takeAll()) grid_by_step[g.step()] = g;
     for (auto& r : range_in.takeAll()) {
       const auto why = checkRange(scenario_, r.house_id(), r.lower_kw(), r.upper_kw());
@@ -114,7 +121,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       log_->info("run finished");
       return kExitOk;
     }
-    if (clock_in.matched() == 0) {
+    if (clock_in.reader().matched() == 0) {
       log_->error("grid_sim is gone (SimClock writer lost); stopping");
       return kExitRuntimeError;
     }
