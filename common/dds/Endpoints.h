@@ -30,23 +30,40 @@ inline std::string houseTopic(const std::string& topic_name, int house_id) {
   return topic_name + ".house_" + std::to_string(house_id);
 }
 
+// Where an endpoint's QoS comes from and which partition it is in.
+struct EndpointOptions {
+  std::string profile;    // the topic whose QoS profile applies (default: the topic itself)
+  std::string partition;  // DDS partition (default: the default partition)
+
+  static EndpointOptions profileOf(std::string topic) {
+    EndpointOptions o;
+    o.profile = std::move(topic);
+    return o;
+  }
+  static EndpointOptions inPartition(std::string name) {
+    EndpointOptions o;
+    o.partition = std::move(name);
+    return o;
+  }
+};
+
 template <class PubSubType>
 class Writer {
   using ReturnCode_t = eprosima::fastrtps::types::ReturnCode_t;
 
  public:
   using Sample = typename PubSubType::type;
-  // `profile`: the topic whose QoS profile applies (default: topic_name itself).
-  Writer(Participant& p, const std::string& topic_name, const std::string& profile = "") : participant_(p) {
+  Writer(Participant& p, const std::string& topic_name, const EndpointOptions& options = {})
+      : publisher_(p.publisher(options.partition)) {
     auto& topic = p.template topic<PubSubType>(topic_name);
-    const std::string name = (profile.empty() ? topic_name : profile) + ".writer";
+    const std::string name = (options.profile.empty() ? topic_name : options.profile) + ".writer";
     eprosima::fastdds::dds::DataWriterQos qos;
-    if (p.publisher().get_datawriter_qos_from_profile(name, qos) != ReturnCode_t::RETCODE_OK)
+    if (publisher_.get_datawriter_qos_from_profile(name, qos) != ReturnCode_t::RETCODE_OK)
       throw std::runtime_error("DDS QoS file has no profile '" + name + "'");
-    writer_ = p.publisher().create_datawriter(&topic, qos);
+    writer_ = publisher_.create_datawriter(&topic, qos);
     if (writer_ == nullptr) throw std::runtime_error("cannot create DDS writer for " + topic_name);
   }
-  ~Writer() { participant_.publisher().delete_datawriter(writer_); }
+  ~Writer() { publisher_.delete_datawriter(writer_); }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
@@ -59,7 +76,7 @@ class Writer {
   }
 
  private:
-  Participant& participant_;
+  eprosima::fastdds::dds::Publisher& publisher_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
 
@@ -67,11 +84,11 @@ template <class PubSubType>
 class Reader {
  public:
   using Sample = typename PubSubType::type;
-  // `profile`: the topic whose QoS profile applies (default: topic_name itself).
-  Reader(Participant& p, const std::string& topic_name, const std::string& profile = "") : participant_(p) {
+  Reader(Participant& p, const std::string& topic_name, const EndpointOptions& options = {})
+      : participant_(p), subscriber_(p.subscriber(options.partition)) {
     auto& topic = p.template topic<PubSubType>(topic_name);
-    const std::string name = (profile.empty() ? topic_name : profile) + ".reader";
-    reader_ = p.subscriber().create_datareader_with_profile(&topic, name);
+    const std::string name = (options.profile.empty() ? topic_name : options.profile) + ".reader";
+    reader_ = subscriber_.create_datareader_with_profile(&topic, name);
     if (reader_ == nullptr) throw std::runtime_error("cannot create DDS reader for " + topic_name + " (" + name + ")");
     auto& cond = reader_->get_statuscondition();
     cond.set_enabled_statuses(eprosima::fastdds::dds::StatusMask::data_available());
@@ -80,7 +97,7 @@ class Reader {
   ~Reader() {
     if (listener_) reader_->set_listener(nullptr);
     else participant_.detach(reader_->get_statuscondition());
-    participant_.subscriber().delete_datareader(reader_);
+    subscriber_.delete_datareader(reader_);
   }
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -132,6 +149,7 @@ class Reader {
     std::function<void(std::vector<Sample>)> on_samples;
   };
   Participant& participant_;
+  eprosima::fastdds::dds::Subscriber& subscriber_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::unique_ptr<Listener> listener_;
 };
@@ -143,7 +161,7 @@ class HouseReader {
  public:
   using Sample = typename PubSubType::type;
   HouseReader(Participant& p, const std::string& topic_name, int house_id)
-      : reader_(p, houseTopic(topic_name, house_id), topic_name), house_id_(house_id) {}
+      : reader_(p, houseTopic(topic_name, house_id), EndpointOptions::profileOf(topic_name)), house_id_(house_id) {}
   std::vector<Sample> takeAll() { return ownOnly(reader_.takeAll()); }
   // As Reader::onSamples, with this house's samples only.
   void onSamples(std::function<void(std::vector<Sample>)> on_samples) {
@@ -172,7 +190,7 @@ class HouseWriter {
   using Sample = typename PubSubType::type;
   HouseWriter(Participant& p, const std::string& topic_name, const std::vector<int>& house_ids) {
     for (int id : house_ids)
-      writers_.emplace(id, std::make_unique<Writer<PubSubType>>(p, houseTopic(topic_name, id), topic_name));
+      writers_.emplace(id, std::make_unique<Writer<PubSubType>>(p, houseTopic(topic_name, id), EndpointOptions::profileOf(topic_name)));
   }
   // False for a house it has no topic for, or when the middleware refused the sample.
   bool write(const Sample& s) {

@@ -79,13 +79,24 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
     throw std::runtime_error("cannot create DDS participant '" + options.name + "' on domain " +
                              std::to_string(options.domain_id));
   }
-  publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
-  subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
-  if (publisher_ == nullptr || subscriber_ == nullptr) {
-    participant_->delete_contained_entities();
-    factory->delete_participant(participant_);
-    throw std::runtime_error("cannot create publisher/subscriber for '" + options.name + "'");
-  }
+}
+
+Publisher& Participant::publisher(const std::string& partition) {
+  if (auto it = publishers_.find(partition); it != publishers_.end()) return *it->second;
+  PublisherQos qos = PUBLISHER_QOS_DEFAULT;
+  if (!partition.empty()) qos.partition().push_back(partition.c_str());
+  Publisher* p = participant_->create_publisher(qos);
+  if (p == nullptr) throw std::runtime_error("cannot create a publisher for '" + name_ + "' (partition '" + partition + "')");
+  return *(publishers_[partition] = p);
+}
+
+Subscriber& Participant::subscriber(const std::string& partition) {
+  if (auto it = subscribers_.find(partition); it != subscribers_.end()) return *it->second;
+  SubscriberQos qos = SUBSCRIBER_QOS_DEFAULT;
+  if (!partition.empty()) qos.partition().push_back(partition.c_str());
+  Subscriber* s = participant_->create_subscriber(qos);
+  if (s == nullptr) throw std::runtime_error("cannot create a subscriber for '" + name_ + "' (partition '" + partition + "')");
+  return *(subscribers_[partition] = s);
 }
 
 Participant::~Participant() {

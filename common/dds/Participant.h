@@ -33,8 +33,10 @@ class Participant {
 
   const std::string& name() const { return name_; }
   eprosima::fastdds::dds::DomainParticipant& domain() { return *participant_; }
-  eprosima::fastdds::dds::Publisher& publisher() { return *publisher_; }
-  eprosima::fastdds::dds::Subscriber& subscriber() { return *subscriber_; }
+  // The publisher / subscriber of a DDS partition ("" is the default one), created on first
+  // use: a writer reaches only the readers of its partition.
+  eprosima::fastdds::dds::Publisher& publisher(const std::string& partition = "");
+  eprosima::fastdds::dds::Subscriber& subscriber(const std::string& partition = "");
 
   // The topic named after its type (one topic per type), registered on first use.
   template <class PubSubType>
@@ -57,8 +59,8 @@ class Participant {
 
   std::string name_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
-  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
-  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;    // by partition
+  std::map<std::string, eprosima::fastdds::dds::Subscriber*> subscribers_;  // by partition
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   eprosima::fastdds::dds::WaitSet waitset_;
 };

@@ -11,6 +11,12 @@
      Positive acknowledgements are off everywhere (readers still NACK what they miss, at
      the writer's heartbeat): each sample to 85 houses brought 85 ACKNACK datagrams, and a
      system call costs tens of microseconds in this VM (barriers 38/69/38 -> 32/57/25 ms).
+     Heartbeat piggybacking is off on every writer (disable_heartbeat_piggyback): each
+     sample carried a heartbeat, and each heartbeat set a timer in the receiving process
+     (its event thread woke ~7 times a step in every house; ranges barrier 20-22 -> 16-18
+     ms, a house's CPU -15 %). A lost sample is then repaired at the writer's periodic
+     heartbeat (3 s), well inside every barrier deadline; loopback with 4 MiB buffers
+     loses none in practice.
      Keyed topics allow 512 instances (one per house: the default of 10 breaks them).
      Transport: UDPv4 only (shared memory leaves files in /dev/shm after a crash and was slow
      and flaky at 90 participants, notes/toolchain.md); data sharing is off for the same
@@ -46,6 +52,7 @@
     </participant>
     <data_writer profile_name="SimClock.writer">
       <qos>
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
         <data_sharing><kind>OFF</kind></data_sharing>
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -84,6 +91,7 @@
     </data_reader>
     <data_writer profile_name="MeterStatus.writer">
       <qos>
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
         <data_sharing><kind>OFF</kind></data_sharing>
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -124,6 +132,7 @@
     </data_reader>
     <data_writer profile_name="FlexibilityRange.writer">
       <qos>
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
         <data_sharing><kind>OFF</kind></data_sharing>
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -160,6 +169,7 @@
     </data_reader>
     <data_writer profile_name="DispatchSignal.writer">
       <qos>
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
         <data_sharing><kind>OFF</kind></data_sharing>
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -198,6 +208,7 @@
     </data_reader>
     <data_writer profile_name="MeterReading.writer">
       <qos>
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
         <data_sharing><kind>OFF</kind></data_sharing>
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -234,6 +245,7 @@
     </data_reader>
     <data_writer profile_name="ControlPlan.writer">
       <qos>
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
         <data_sharing><kind>OFF</kind></data_sharing>
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -272,6 +284,7 @@
     </data_reader>
     <data_writer profile_name="GridState.writer">
       <qos>
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
         <data_sharing><kind>OFF</kind></data_sharing>
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -310,6 +323,7 @@
     </data_reader>
     <data_writer profile_name="StepDone.writer">
       <qos>
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
         <data_sharing><kind>OFF</kind></data_sharing>
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>

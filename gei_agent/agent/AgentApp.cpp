@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "common/core/ExitCode.h"
+#include "common/dds/ClockPartitions.h"
 #include "common/dds/Endpoints.h"
 #include "common/dds/StepDoneWriter.h"
 #include "idl/GeiTopicsPubSubTypes.h"
@@ -45,8 +46,9 @@ class HouseLoop {
             dds::StepDoneWriter& done_out, std::string out_dir)
       : s_(s), house_id_(house_id), house_(house), log_(log), range_out_(range_out), meter_out_(meter_out),
         done_out_(done_out), out_dir_(std::move(out_dir)),
-        // How long phase 4 waits for this step's MeterStatus/DispatchSignal after the clock:
-        // they were written before the clock, so only transport delay is waited for.
+        // How long phase 4 waits for an energized house's DispatchSignal after its
+        // MeterStatus: the utility wrote it before grid_sim wrote the status, so only
+        // transport delay is waited for.
         sample_wait_(std::min(10.0, s.runtime.phase_deadline_s / 2)) {}
 
   // The run's exit code once it is decided.
@@ -109,25 +111,26 @@ class HouseLoop {
       }
       ranges_done_ = k;
     }
-    if (clock.phase() == 4 && operated_ < k && pending_step_ < 0) {
-      pending_step_ = k;
-      pending_since_ = steady_clock::now();
-    }
   }
 
-  // Phase 4 of step k: operate once this step's MeterStatus is in hand (and the
-  // DispatchSignal, if energized), or after a short wait.
+  // Phase 4 of step k begins for this house with its MeterStatus for k (grid_sim writes it
+  // once the plan is applied; the houses do not hear the phase-4 clock, ClockPartitions.h):
+  // operate then, once the DispatchSignal is in hand too if energized, or after a short wait.
   void tryOperate() {
-    if (pending_step_ < 0 || result_) return;
+    if (result_) return;
+    if (pending_step_ < 0) {
+      const auto next = status_by_step_.upper_bound(operated_);
+      if (next == status_by_step_.end()) return;
+      pending_step_ = next->first;
+      pending_since_ = steady_clock::now();
+    }
     const int k = pending_step_;
-    auto st = status_by_step_.find(k);
+    const auto& st = status_by_step_.at(k);
     auto dp = dispatch_by_step_.find(k);
     const bool waited_out = steady_clock::now() - pending_since_ > sample_wait_;
-    const bool energized = st != status_by_step_.end() && st->second.energized();
-    if (st == status_by_step_.end() && !waited_out) return;
+    const bool energized = st.energized();
     if (energized && dp == dispatch_by_step_.end() && !waited_out) return;
     std::string note;
-    if (st == status_by_step_.end()) note = "no MeterStatus for this step; operating unserved";
     const std::vector<double>* dispatch = nullptr;
     if (energized && dp != dispatch_by_step_.end() && dp->second.served()) {
       const auto why = checkDispatch(dp->second.p_ref_kw(), s_.horizon);
@@ -186,7 +189,7 @@ int AgentApp::run(const std::atomic<bool>& stop) {
 
   const std::string me = "house_" + std::to_string(house_id_);
   dds::Participant participant({options_.domain_id, me, options_.qos_file});
-  dds::Reader<SimClockPubSubType> clock_in(participant, "SimClock");
+  dds::Reader<SimClockPubSubType> clock_in(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kHouseClockPartition));
   dds::HouseReader<MeterStatusPubSubType> status_in(participant, "MeterStatus", house_id_);
   dds::HouseReader<DispatchSignalPubSubType> dispatch_in(participant, "DispatchSignal", house_id_);
   dds::Writer<FlexibilityRangePubSubType> range_out(participant, "FlexibilityRange");

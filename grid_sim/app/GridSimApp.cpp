@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "common/core/ExitCode.h"
+#include "common/dds/ClockPartitions.h"
 #include "common/dds/Endpoints.h"
 #include "common/dds/SampleQueue.h"
 #include "common/lockstep/StepBarrier.h"
@@ -84,7 +85,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
 
   const std::vector<int> house_ids = s.houseIds();
   dds::Participant participant({options_.domain_id, "grid_sim", options_.qos_file});
-  dds::Writer<SimClockPubSubType> clock_out(participant, "SimClock");
+  dds::Writer<SimClockPubSubType> clock_to_houses(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kHouseClockPartition));
+  dds::Writer<SimClockPubSubType> clock_to_utility(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kUtilityClockPartition));
   dds::Writer<GridStatePubSubType> grid_out(participant, "GridState");
   dds::HouseWriter<MeterStatusPubSubType> status_out(participant, "MeterStatus", house_ids);
   // Every subscription is queued on the receive thread; this thread sleeps on `bell`.
@@ -198,7 +200,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     c.phase(phase);
     c.total_steps(s.steps());
     c.absent_houses(std::vector<int32_t>(absent.begin(), absent.end()));
-    clock_out.write(c);
+    clock_to_utility.write(c);
+    if (dds::housesHearPhase(phase)) clock_to_houses.write(c);
     if (k >= 0) record(k).clocks.push_back(c);
   };
 
@@ -325,7 +328,9 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     for (const auto& [subject, reason] : rec.refusals) log_->warn("step {}: refused {}: {}", k, subject, reason);
     summary.refused(static_cast<int>(rec.refusals.size()));
 
-    // Which houses are energized during this step.
+    // 4. Operation. A house's MeterStatus (energized or not during this step) is its
+    // go-ahead; the phase-4 clock goes to the utility only (ClockPartitions.h).
+    tp = steady_clock::now();
     for (const auto& h : s.houses) {
       MeterStatus ms;
       ms.house_id(h.id);
@@ -337,8 +342,6 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
       rec.status[h.id] = ms;
     }
 
-    // 4. Operation.
-    tp = steady_clock::now();
     publishClock(k, 4);
     if (!await(k, 4, liveHouses(), lockstep::Completion::kSample, s.runtime.phase_deadline_s)) break;
     phase_s[4] += duration<double>(steady_clock::now() - tp).count();

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "common/core/ExitCode.h"
+#include "common/dds/ClockPartitions.h"
 #include "common/dds/Endpoints.h"
 #include "common/dds/SampleQueue.h"
 #include "common/dds/StepDoneWriter.h"
@@ -75,7 +76,8 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
   // GridState (`bell`); the 85 ranges of a step wait quietly (`ranges_bell` is never waited
   // on): they were all written before grid_sim ends phase 2, and woke it 30 times a step.
   dds::Doorbell bell, ranges_bell;
-  dds::QueuedReader<dds::Reader<SimClockPubSubType>> clock_in(bell, participant, "SimClock");
+  dds::QueuedReader<dds::Reader<SimClockPubSubType>> clock_in(bell, participant, "SimClock",
+                                                              dds::EndpointOptions::inPartition(dds::kUtilityClockPartition));
   dds::QueuedReader<dds::Reader<GridStatePubSubType>> grid_in(bell, participant, "GridState");
   dds::QueuedReader<dds::Reader<FlexibilityRangePubSubType>> range_in(ranges_bell, participant, "FlexibilityRange");
   dds::Writer<ControlPlanPubSubType> plan_out(participant, "ControlPlan");
