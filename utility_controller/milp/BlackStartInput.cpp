@@ -183,6 +183,7 @@ std::vector<std::string> validate(const BlackStartInput& in) {
     e.push_back("options.capacity_fraction: expected in (0, 1]");
   if (!(o.accept_gap >= 0)) e.push_back("options.accept_gap: expected >= 0");
   if (!(o.min_full_milp_s >= 0)) e.push_back("options.min_full_milp_s: expected >= 0 (seconds)");
+  if (!(o.bound_time_s >= 0)) e.push_back("options.bound_time_s: expected >= 0 (seconds)");
   if (!(o.block_weight_kwh >= 0)) e.push_back("options.block_weight_kwh: expected >= 0");
   return e;
 }

@@ -221,7 +221,7 @@ json snapshotToJson(const BlackStartInput& in) {
   j["options"] = {{"time_limit_s", o.time_limit_s}, {"rel_gap", o.rel_gap}, {"threads", o.threads},
                   {"eps_flow_kw", o.eps_flow_kw}, {"eps_f_hz", o.eps_f_hz},
                   {"shed_penalty", o.shed_penalty}, {"polygon_sides", o.polygon_sides}, {"block_first", o.block_first},
-                  {"accept_gap", o.accept_gap}, {"min_full_milp_s", o.min_full_milp_s},
+                  {"accept_gap", o.accept_gap}, {"min_full_milp_s", o.min_full_milp_s}, {"bound_time_s", o.bound_time_s},
                   {"capacity_fraction", o.capacity_fraction},
                   {"block_weight_kwh", o.block_weight_kwh},
                   {"state_tolerance", o.state_tolerance}};
@@ -363,7 +363,7 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
   if (r.has(j, "options")) {
     const auto& o = r.object(j["options"], "options",
                              {"time_limit_s", "rel_gap", "threads", "eps_flow_kw", "eps_f_hz",
-                              "shed_penalty", "polygon_sides", "state_tolerance", "block_first", "accept_gap", "min_full_milp_s", "capacity_fraction", "block_weight_kwh"});
+                              "shed_penalty", "polygon_sides", "state_tolerance", "block_first", "accept_gap", "min_full_milp_s", "bound_time_s", "capacity_fraction", "block_weight_kwh"});
     auto& op = in.options;
     op.time_limit_s = r.number(o, "time_limit_s", "options", op.time_limit_s);
     op.rel_gap = r.number(o, "rel_gap", "options", op.rel_gap);
@@ -376,6 +376,7 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
     op.block_first = r.boolean(o, "block_first", "options", op.block_first);
     op.accept_gap = r.number(o, "accept_gap", "options", op.accept_gap);
     op.min_full_milp_s = r.number(o, "min_full_milp_s", "options", op.min_full_milp_s);
+    op.bound_time_s = r.number(o, "bound_time_s", "options", op.bound_time_s);
     op.capacity_fraction = r.number(o, "capacity_fraction", "options", op.capacity_fraction);
     op.block_weight_kwh = r.number(o, "block_weight_kwh", "options", op.block_weight_kwh);
   }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <unordered_map>
 
 #include "utility_controller/milp/BlackStartModel.h"
@@ -125,97 +126,212 @@ SolveOutcome outcomeOfPoint(const MilpModel& model, std::vector<double> x, const
 
 }  // namespace
 
-double syncSwitchBound(const BlackStartInput& in, const BlackStartModel& model, double give_up_above,
-                       const std::vector<double>& probe, int max_lps) {
+SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& model, const SwitchingBoundOptions& opt) {
+  SwitchingBound out;
   const auto& cols = model.milp.columns;
   const int n = in.horizon.n;
-  // Each open SSW closes at one interval or never (switches never open): its candidate
-  // closing intervals j (closes in interval j + 1; j = n: stays open) are those its column
-  // bounds allow and at which both its blocks can be energized (a closed switch energizes
-  // both).
-  struct Branching {
-    int sw;
-    std::vector<int> closes_at;
-  };
-  std::vector<Branching> ssws;
+  const auto t0 = std::chrono::steady_clock::now();
+  // The columns branched on: every open switch's closed state per interval.
+  std::vector<std::vector<int>> open;
+  std::vector<std::size_t> switch_of;  // open[i] is switch switch_of[i]
   for (std::size_t s = 0; s < in.network.switches.size(); ++s) {
-    const auto& w = in.network.switches[s];
-    if (w.kind != SwitchKind::Ssw || cols[model.index.sw_closed[s][0]].lb > 0.5) continue;
-    Branching b{static_cast<int>(s), {}};
-    for (int j = 0; j <= n; ++j) {
-      bool possible = j == n || (cols[model.index.block_on[w.block_a][j]].ub > 0.5 &&
-                                 cols[model.index.block_on[w.block_b][j]].ub > 0.5);
-      for (int k = 0; k < n && possible; ++k) {
-        const auto& c = cols[model.index.sw_closed[s][k]];
-        const double y = k >= j ? 1.0 : 0.0;
-        possible = y >= c.lb && y <= c.ub;
-      }
-      if (possible) b.closes_at.push_back(j);
+    const auto& y = model.index.sw_closed[s];
+    bool any_free = false;
+    for (int k = 0; k < n; ++k) any_free = any_free || cols[y[k]].lb < cols[y[k]].ub;
+    if (any_free) {
+      open.push_back(y);
+      switch_of.push_back(s);
     }
-    ssws.push_back(std::move(b));
   }
-  // Fewest candidates first (the TG's switch: only once the TG is back), so that the
-  // first level is cheap and prunes the most.
-  std::sort(ssws.begin(), ssws.end(),
-            [](const Branching& a, const Branching& b) { return a.closes_at.size() < b.closes_at.size(); });
+  // Each open switch's closing intervals j (closes in j + 1; n: stays open) at which both
+  // its blocks may be energized (a closed switch energizes both).
+  std::vector<std::vector<int>> allowed(open.size());
+  for (std::size_t s = 0; s < open.size(); ++s) {
+    const auto& w = in.network.switches[switch_of[s]];
+    for (int j = 0; j <= n; ++j)
+      if (j == n || (cols[model.index.block_on[w.block_a][j]].ub > 0.5 && cols[model.index.block_on[w.block_b][j]].ub > 0.5))
+        allowed[s].push_back(j);
+  }
   LpRelaxation lp(model.milp);
-  auto fix = [&](const Branching& b, int j) {
-    for (int k = 0; k < n; ++k) {
-      const double y = k >= j ? 1.0 : 0.0;
-      lp.setColumnBounds(model.index.sw_closed[b.sw][k], y, y);
-    }
-  };
-  auto release = [&](const Branching& b) {
-    for (int k = 0; k < n; ++k) {
-      const auto& c = cols[model.index.sw_closed[b.sw][k]];
-      lp.setColumnBounds(model.index.sw_closed[b.sw][k], c.lb, c.ub);
-    }
-  };
-  int lps = 0;
-  bool failed = false;
-  double best = -kInf;  // the largest LP over complete assignments so far
-  // Depth first: the LP of each child bounds its whole subtree, so a child at or below
-  // `best` is pruned, and an infeasible one holds no plan.
-  std::function<void(std::size_t)> branch = [&](std::size_t d) {
-    std::vector<std::pair<double, int>> children;
-    for (int j : ssws[d].closes_at) {
-      if (failed) return;
-      fix(ssws[d], j);
-      double v = 0.0;
-      const auto res = ++lps > max_lps ? LpRelaxation::Result::Failed : lp.solve(v);
-      if (res == LpRelaxation::Result::Failed) failed = true;
-      if (res == LpRelaxation::Result::Optimal) children.emplace_back(v, j);
-    }
-    std::sort(children.begin(), children.end(), std::greater<>());
-    for (const auto& [v, j] : children) {
-      if (failed || v <= best) break;
-      if (d + 1 == ssws.size()) {
-        best = v;
-        if (best > give_up_above) failed = true;  // the bound can only grow from here
-        break;  // sorted: the first leaf is this level's largest
-      }
-      fix(ssws[d], j);
-      branch(d + 1);
-    }
-    release(ssws[d]);
-  };
-  if (ssws.empty()) return lpRelaxationBound(model.milp);
-  if (probe.size() == cols.size()) {
-    // One complete assignment's LP is a floor under the bound: the probe's closing
-    // intervals above `give_up_above` end it after one LP.
-    for (const auto& b : ssws) {
-      int j = n;
-      while (j > 0 && probe[model.index.sw_closed[b.sw][j - 1]] > 0.5) --j;
-      fix(b, j);
-    }
-    double v = 0.0;
-    ++lps;
-    if (lp.solve(v) == LpRelaxation::Result::Optimal && v > give_up_above) return kInf;
-    for (const auto& b : ssws) release(b);
+  std::vector<double> lb(cols.size()), ub(cols.size());
+  for (std::size_t j = 0; j < cols.size(); ++j) {
+    lb[j] = cols[j].lb;
+    ub[j] = cols[j].ub;
   }
-  branch(0);
-  if (failed) return kInf;
-  return best;  // -inf: no branch feasible, so no plan is
+  bool failed = false;
+  auto seconds = [&t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto solve = [&](double& v) {
+    if (++out.lps > opt.max_lps || seconds() > opt.time_limit_s) {
+      out.stopped = out.lps > opt.max_lps ? "LP budget spent" : "time limit";
+      failed = true;
+      return LpRelaxation::Result::Failed;
+    }
+    const auto res = lp.solve(v);
+    if (res == LpRelaxation::Result::Failed) {
+      out.stopped = "an LP failed";
+      failed = true;
+    }
+    return res;
+  };
+  // Tightens bounds, remembering the old ones on `undo`.
+  using Undo = std::vector<std::tuple<int, double, double>>;
+  auto setBounds = [&](int col, double l, double u, Undo& undo) {
+    undo.emplace_back(col, lb[col], ub[col]);
+    lb[col] = l;
+    ub[col] = u;
+    lp.setColumnBounds(col, l, u);
+  };
+  auto restore = [&](Undo& undo) {
+    for (auto it = undo.rbegin(); it != undo.rend(); ++it) {
+      const auto [col, l, u] = *it;
+      lb[col] = l;
+      ub[col] = u;
+      lp.setColumnBounds(col, l, u);
+    }
+    undo.clear();
+  };
+  // The switch closes in an interval in [from + 1, to + 1] (n + 1: stays open): open
+  // before `from`, closed from `to` on. False if its bounds forbid that; with `undo`, the
+  // bounds are set.
+  auto closesWithin = [&](const std::vector<int>& y, int from, int to, Undo* undo) {
+    for (int k = 0; k < n; ++k) {
+      if (k < from && lb[y[k]] > 0.0) return false;
+      if (k >= to && ub[y[k]] < 1.0) return false;
+    }
+    if (undo != nullptr)
+      for (int k = 0; k < n; ++k) {
+        if (k < from && ub[y[k]] != 0.0) setBounds(y[k], 0.0, 0.0, *undo);
+        if (k >= to && lb[y[k]] != 1.0) setBounds(y[k], 1.0, 1.0, *undo);
+      }
+    return true;
+  };
+  double best = opt.floor;  // the bound so far: nothing at or below it needs exploring
+  std::vector<int> escapes;  // ESWs seen fractional (indices into `open`), branched first
+  std::vector<int> survivors(open.size(), -1);  // children above the bound at the last branching
+  // The open switch columns' values in the last LP (all the branching looks at).
+  using Values = std::vector<std::vector<double>>;
+  auto values = [&] {
+    Values x(open.size(), std::vector<double>(n));
+    for (std::size_t s = 0; s < open.size(); ++s)
+      for (int k = 0; k < n; ++k) x[s][k] = lp.value(open[s][k]);
+    return x;
+  };
+  // Depth first from a node with LP value v and switch values x: branch on its most
+  // fractional switch column, better child first; a node at or below `best` is pruned, an
+  // infeasible one holds no plan, and one with every switch whole is a leaf.
+  std::function<void(double, const Values&)> explore = [&](double v, const Values& x) {
+    if (failed || v <= best) return;
+    // A node whose switches are all whole is a leaf. Otherwise: the ESWs that have been
+    // seen fractional (`escapes`, in the order found), fixed one after the other whether
+    // fractional here or not; a fractional ESW not among them joins them and the search
+    // starts again; then the fractional SSW whose closing the LP spreads most. An ESW the
+    // LP leaves 0.2 % open decouples its two blocks' voltages (on IEEE 123 at 09:30 two
+    // such were 2 % of the bound) and the LP moves that escape from switch to switch as they
+    // are fixed, while an SSW's closing interval moves the LP little (0.001 % there):
+    // branched under an SSW's many near-equal children, the ESWs' subtrees repeated.
+    int branch_sw = -1;
+    double most = 1e-6;
+    bool any_fractional = false;
+    std::vector<double> spread(open.size(), 0.0);
+    for (std::size_t s = 0; s < open.size(); ++s)
+      for (int k = 0; k < n; ++k) {
+        const double frac = std::min(x[s][k] - lb[open[s][k]], ub[open[s][k]] - x[s][k]);
+        if (frac > 1e-6) spread[s] += frac;
+      }
+    for (std::size_t s = 0; s < open.size(); ++s) any_fractional = any_fractional || spread[s] > 1e-6;
+    if (!any_fractional) {
+      ++out.leaves;
+      best = v;
+      if (best > opt.give_up_above) {  // the bound can only grow from here
+        out.stopped = "above the bound in hand";
+        failed = true;
+      }
+      return;
+    }
+    auto isFixed = [&](std::size_t s) {
+      for (int k = 0; k < n; ++k)
+        if (lb[open[s][k]] != ub[open[s][k]]) return false;
+      return true;
+    };
+    // Of the escapes, the one whose last branching left the fewest children above the bound
+    // (never branched: first, to learn it): at 09:30 S8's left none where S6's left 9 of 12.
+    int fewest_survivors = std::numeric_limits<int>::max();
+    for (int s : escapes)
+      if (!isFixed(s) && survivors[s] < fewest_survivors) {
+        fewest_survivors = survivors[s];
+        branch_sw = s;
+      }
+    if (branch_sw < 0) {
+      for (std::size_t s = 0; s < open.size() && branch_sw < 0; ++s)
+        if (spread[s] > 1e-6 && in.network.switches[switch_of[s]].kind == SwitchKind::Esw) {
+          escapes.push_back(static_cast<int>(s));
+          branch_sw = static_cast<int>(s);
+        }
+    }
+    if (branch_sw < 0) {
+      // Of the fractional SSWs, the one with the fewest closing intervals its blocks allow
+      // (the TG's: only once the TG is back), so that its level is cheap and prunes most.
+      std::size_t fewest = static_cast<std::size_t>(n) + 2;
+      for (std::size_t s = 0; s < open.size(); ++s)
+        if (spread[s] > 1e-6 && (allowed[s].size() < fewest || (allowed[s].size() == fewest && spread[s] > most))) {
+          fewest = allowed[s].size();
+          most = spread[s];
+          branch_sw = static_cast<int>(s);
+        }
+    }
+    // The children: the switch's closing intervals still open to it, one child each for an
+    // ESW or an SSW with few left; an SSW's otherwise split in two ranges (its LP is often
+    // flat over them: at 09:30 S7 closing in 2..9 gave the same LP, and one child per
+    // interval repeated the ESWs' subtrees under each).
+    const auto& y = open[branch_sw];
+    std::vector<int> left;
+    for (int j : allowed[branch_sw])
+      if (closesWithin(y, j, j, nullptr)) left.push_back(j);
+    std::vector<std::pair<int, int>> ranges;
+    const bool split = in.network.switches[switch_of[branch_sw]].kind == SwitchKind::Ssw && left.size() > 3;
+    if (split) {
+      const std::size_t mid = left.size() / 2;
+      ranges = {{left.front(), left[mid - 1]}, {left[mid], left.back()}};
+    } else {
+      for (int j : left) ranges.emplace_back(j, j);
+    }
+    struct Child {
+      double v;
+      int from, to;  // closes in an interval in [from + 1, to + 1] (n + 1: stays open)
+      Values x;
+    };
+    std::vector<Child> children;
+    for (const auto& [from, to] : ranges) {
+      Undo undo;
+      double cv = 0.0;
+      closesWithin(y, from, to, &undo);
+      const auto res = solve(cv);
+      if (opt.trace)
+        opt.trace("node " + std::to_string(v) + ": " + in.network.switches[switch_of[branch_sw]].name + " closes in " +
+                  std::to_string(from + 1) + (to > from ? "-" + std::to_string(to + 1) : "") + " -> " +
+                  (res == LpRelaxation::Result::Optimal ? std::to_string(cv) : "infeasible") + " (best " +
+                  std::to_string(best) + ", " + std::to_string(seconds()) + " s)");
+      if (res == LpRelaxation::Result::Optimal && cv > best) children.push_back({cv, from, to, values()});
+      restore(undo);
+      if (failed) return;
+    }
+    survivors[branch_sw] = static_cast<int>(children.size());
+    std::sort(children.begin(), children.end(), [](const Child& a, const Child& b) { return a.v > b.v; });
+    for (const auto& c : children) {
+      if (failed || c.v <= best) break;
+      Undo undo;
+      closesWithin(y, c.from, c.to, &undo);
+      explore(c.v, c.x);
+      restore(undo);
+    }
+  };
+  double root = 0.0;
+  auto res = solve(root);
+  const Values root_x = res == LpRelaxation::Result::Optimal ? values() : Values{};
+  if (res == LpRelaxation::Result::Optimal) explore(root, root_x);
+  out.bound = failed ? kInf : res == LpRelaxation::Result::Infeasible ? opt.floor : best;
+  out.seconds = seconds();
+  return out;
 }
 
 StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
@@ -229,21 +345,29 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   CheckedStart from_blocks;  // the block level's decisions on the full network, if feasible
   double block_bound = kInf;  // the block level's bound: valid for the full model
   // A plan found outside CBC gets its gap against the tighter of two valid bounds: the
-  // block level's and syncSwitchBound (the full model's LP relaxation, the SSWs' closing
-  // intervals enumerated), the latter only where it is cheap: once the TG is back, or
-  // with no passive house left to pick up (0.2-0.5 s an LP; with hundreds of pickups open
-  // one took 5-9 s at 15 % GEI and bounded no better than the block level). On IEEE 123
-  // at 100 % GEI it is within 0.02-0.05 % of the plans from 09:45 on, where the block
-  // level's bound is 2.6-4.8 % above them; at 09:00-09:30 it bounds no better than the
-  // block level (the LP then closes ESWs at 0.998 and so escapes the voltage limits).
+  // block level's and switchingBound (the full model's LP relaxation, branching on the
+  // switches' closing intervals), the latter only where it is cheap: once the TG is back,
+  // or with no passive house left to pick up (0.2-1 s an LP; with hundreds of pickups
+  // open one took 5-9 s at 15 % GEI and bounded no better than the block level). On IEEE
+  // 123 at 100 % GEI it proves the plans within 0.05 % from 09:45 on in 0.2-8 s, where the
+  // block level's bound is 2.6-4.8 % above them; at 09:00-09:30 it would need 80 s and more
+  // (241 LPs at 09:30: the LP moves its escape from switch to switch) and gives up after
+  // bound_time_s, so that the block level's bound stands there.
   const bool relaxation_cheap = !pickups_open || (!in.tg.available.empty() && in.tg.available.front());
-  // The enumeration gives up once it cannot beat the block level's bound by a tenth of
-  // rel_gap; the point's own switching is tried first (at 09:00-09:30 at 100 % GEI that
-  // one LP ends it; the whole enumeration, 40-odd LPs, took 15-20 s there for 0.003 %).
+  // It gives up once it cannot beat the block level's bound by a tenth of rel_gap.
   auto pointBound = [&](const std::vector<double>& x) {
     if (!relaxation_cheap) return block_bound;
-    const double give_up = block_bound - 0.1 * in.options.rel_gap * std::abs(block_bound);
-    return std::min(block_bound, syncSwitchBound(in, model, give_up, x));
+    SwitchingBoundOptions o;
+    const double obj = model.milp.objective(x);
+    // A tenth of rel_gap above the plan: subtrees that cannot beat that are not explored.
+    o.floor = obj + 0.1 * in.options.rel_gap * std::abs(obj);
+    o.give_up_above = block_bound - 0.1 * in.options.rel_gap * std::abs(block_bound);
+    o.time_limit_s = std::min(in.options.bound_time_s, std::max(0.0, budget - elapsed() - 1.0));
+    const auto b = switchingBound(in, model, o);
+    r.log.push_back("switching bound: " + (b.stopped.empty() ? std::to_string(b.bound) : "none (" + b.stopped + ")") +
+                    " after " + std::to_string(b.lps) + " LPs, " + std::to_string(b.leaves) + " leaves, " +
+                    std::to_string(b.seconds) + " s");
+    return std::min(block_bound, b.bound);
   };
 
   if (in.options.block_first) {

@@ -2,6 +2,7 @@
 // One receding-horizon step: build the model from the snapshot, solve it with
 // CBC (warm-started from the previous plan when given), check it, and return the
 // plan, or the safe fallback plan when no solution exists.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,17 +24,34 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous = 
 
 SolveOptions solveOptionsFrom(const Options& o);
 
-// A valid upper bound for the full model: its LP relaxation with the closing interval of
-// every open synchronizing switch enumerated (switches never open, so every plan closes
-// each at one interval or never), the largest LP over those assignments, found depth
-// first with each partial assignment's LP pruning its subtree. The plain LP relaxation
-// closes SSWs a little (1-10 %) and so escapes the TG's fixed voltage and lets power
-// cross between unsynchronized islands. Without an open SSW it is the plain LP relaxation
-// bound. +inf when an LP fails, when more than `max_lps` would be needed, or as soon as
-// the bound is known to exceed `give_up_above` (a bound the caller has already); -inf
-// when no assignment is feasible. `probe` (a point of the model, or empty): its closing
-// intervals are tried first, so that a hopeless enumeration stops after one LP.
-double syncSwitchBound(const BlackStartInput& in, const BlackStartModel& model, double give_up_above = kInf,
-                       const std::vector<double>& probe = {}, int max_lps = 400);
+// A valid upper bound for the full model: the largest LP relaxation over a branch and
+// bound on the switching alone. Each node fixes open switches closed from some interval on
+// or open through it (switches never open within a plan), branching on the most
+// fractional switch column, depth first, better child first; a node whose LP is at most
+// the bound so far is pruned, and a node with every switch whole is a leaf (its LP bounds
+// its subtree). The plain LP relaxation closes switches a little (0.2-25 %) and so
+// escapes the voltage limits, the TG's fixed voltage and the islands' synchronization:
+// on IEEE 123 at 09:30 it was 2.0 % above the optimum, and with every switch whole its LP
+// is within 0.002 % of it.
+struct SwitchingBoundOptions {
+  // The bound is never below this (e.g. a known plan's objective plus the accuracy wanted):
+  // no subtree whose LP is at or below it is explored.
+  double floor = -kInf;
+  // Give up (+inf) once the bound is known to exceed this (a bound the caller already has).
+  double give_up_above = kInf;
+  int max_lps = 400;
+  double time_limit_s = kInf;
+  std::function<void(const std::string&)> trace;  // one line per node, when set
+};
+struct SwitchingBound {
+  // +inf when an LP failed, the budget ran out or it gave up; otherwise max(floor, the
+  // largest leaf LP): -inf when no switching is feasible and no floor was given.
+  double bound = kInf;
+  int lps = 0, leaves = 0;
+  double seconds = 0;
+  std::string stopped;  // why it ended without a bound, or empty
+};
+SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& model,
+                              const SwitchingBoundOptions& options = {});
 
 }  // namespace gei::milp

@@ -314,6 +314,8 @@ LpRelaxation::Result LpRelaxation::solve(double& objective) {
   return Result::Failed;
 }
 
+double LpRelaxation::value(int col) const { return impl_->solver.getColSolution()[col]; }
+
 double lpRelaxationBound(const MilpModel& model) {
   LpRelaxation lp(model);
   double v = 0.0;

@@ -78,6 +78,8 @@ class LpRelaxation {
   enum class Result { Optimal, Infeasible, Failed };
   // Solves with the present bounds; `objective` is set when Optimal (in the model's sense).
   Result solve(double& objective);
+  // Column `col`'s value in the last Optimal solve.
+  double value(int col) const;
 
  private:
   struct Impl;

@@ -77,20 +77,33 @@ TEST(milp_two_stage, BindingVoltageFallsBackToTheFullModel) {
   EXPECT_LE(two.outcome.max_violation, 1e-5);
 }
 
-TEST(milp_two_stage, AcceptedPlanReportsItsGapAgainstTheBlockBound) {
+TEST(milp_two_stage, AcceptedPlanReportsItsGapAgainstTheBlockBoundOrTheSwitchingBound) {
   auto f = lineFeeder(100.0);
   f.in.options.accept_gap = 1.0;  // accept the network-checked plan whatever it costs
+  f.in.options.bound_time_s = 0.0;  // no time for the switching bound: the block level's
   const auto two = planStep(f.in);
   ASSERT_TRUE(two.outcome.hasSolution()) << two.log.front();
   EXPECT_TRUE(logMentions(two, "block-level decisions"));
-  f.in.options.block_first = false;
-  const auto full = planStep(f.in);
+  auto full_in = f.in;
+  full_in.options.block_first = false;
+  const auto full = planStep(full_in);
   // Feasible for the full network, not better than its optimum, and the bound holds.
   EXPECT_LE(two.outcome.max_violation, 1e-5);
   EXPECT_LE(two.outcome.objective, full.outcome.objective + 1e-6);
   EXPECT_GE(two.outcome.best_bound, full.outcome.objective - 1e-6);
-  EXPECT_GT(two.outcome.gap, 0.05);
+  EXPECT_GT(two.outcome.gap, 0.05);  // the block level misses the line's voltage drop
   EXPECT_EQ(two.outcome.status, SolveStatus::Feasible);
+  // With the switching bound (the full network's LP, branching on the switches): still
+  // valid, and here it proves the accepted plan within rel_gap.
+  f.in.options.bound_time_s = 30.0;
+  const auto bounded = planStep(f.in);
+  ASSERT_TRUE(bounded.outcome.hasSolution()) << bounded.log.front();
+  EXPECT_NEAR(bounded.outcome.objective, two.outcome.objective, 1e-6);
+  EXPECT_GE(bounded.outcome.best_bound, full.outcome.objective - 1e-6);
+  EXPECT_LT(bounded.outcome.best_bound, two.outcome.best_bound);
+  EXPECT_LE(bounded.outcome.gap, f.in.options.rel_gap);
+  EXPECT_EQ(bounded.outcome.status, SolveStatus::Optimal);
+  EXPECT_TRUE(logMentions(bounded, "switching bound"));
 }
 
 TEST(milp_two_stage, WithoutTimeForTheFullMilpTheBestCheckedStartIsThePlan) {
@@ -109,6 +122,14 @@ TEST(milp_two_stage, WithoutTimeForTheFullMilpTheBestCheckedStartIsThePlan) {
   EXPECT_LE(r.outcome.objective, full.outcome.objective + 1e-6);
   EXPECT_GE(r.outcome.best_bound, full.outcome.objective - 1e-6);
   EXPECT_EQ(r.plan.source, PlanSource::Milp);
+}
+
+TEST(milp_two_stage, NegativeBoundTimeIsRejected) {
+  auto f = lineFeeder(0.1);
+  f.in.options.bound_time_s = -1.0;
+  const auto problems = validate(f.in);
+  ASSERT_FALSE(problems.empty());
+  EXPECT_NE(problems.front().find("bound_time_s"), std::string::npos) << problems.front();
 }
 
 TEST(milp_two_stage, NegativeMinFullMilpTimeIsRejected) {

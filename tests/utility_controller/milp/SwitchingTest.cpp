@@ -194,8 +194,8 @@ TEST(milp_tg, JoinsOnlyWhenAvailableAndAt60Hz) {
   // While joined, the TG carries the house beyond the BESS's rating.
   EXPECT_GT(plan.houses[0].dispatch_kw[5], 12.0);
 
-  // The SSW-enumeration bound holds (not below the optimum) and is no looser than the plain LP.
-  const double b = syncSwitchBound(f.in, model);
+  // The switching bound holds (not below the optimum) and is no looser than the plain LP.
+  const double b = switchingBound(f.in, model).bound;
   EXPECT_GE(b, o.objective - 1e-6);
   EXPECT_LE(b, lpRelaxationBound(model.milp) + 1e-6);
   // Once the switch is closed by the state, it is the plain LP relaxation's bound.
@@ -205,12 +205,12 @@ TEST(milp_tg, JoinsOnlyWhenAvailableAndAt60Hz) {
   joined.network.blocks[t].island_now = 0;
   joined.tg.available.assign(6, true);
   const auto joined_model = buildBlackStartModel(joined);
-  EXPECT_NEAR(syncSwitchBound(joined, joined_model), lpRelaxationBound(joined_model.milp), 1e-6);
+  EXPECT_NEAR(switchingBound(joined, joined_model).bound, lpRelaxationBound(joined_model.milp), 1e-6);
 }
 
-TEST(milp_ssw, EnumeratingBothSynchronizingSwitchesGivesAValidBound) {
+TEST(milp_ssw, BranchingOnBothSynchronizingSwitchesGivesAValidBound) {
   // Two islands joined by an SSW, and the TG (back from interval 3) behind a second SSW
-  // on island B: syncSwitchBound enumerates both switches' closing intervals.
+  // on island B: switchingBound branches on both switches' closing intervals.
   auto f = twoIslands(SwitchKind::Ssw);
   const int t = f.block("TG");
   const int nt = f.bus("tg", t, false, true);
@@ -220,18 +220,31 @@ TEST(milp_ssw, EnumeratingBothSynchronizingSwitchesGivesAValidBound) {
   const auto model = buildBlackStartModel(f.in);
   const auto o = solveWithCbc(model.milp, solveOptionsFrom(f.in.options));
   ASSERT_EQ(o.status, SolveStatus::Optimal) << describe(o);
-  const double b = syncSwitchBound(f.in, model);
+  const auto full = switchingBound(f.in, model);
+  ASSERT_TRUE(full.stopped.empty()) << full.stopped;
+  const double b = full.bound;
   EXPECT_GE(b, o.objective - 1e-6);
   EXPECT_LE(b, lpRelaxationBound(model.milp) + 1e-6);
-  // Out of LPs before the enumeration ends: no bound.
-  EXPECT_EQ(syncSwitchBound(f.in, model, kInf, {}, 2), kInf);
-  // Known to be above what the caller has: it gives up.
-  EXPECT_EQ(syncSwitchBound(f.in, model, b - 1.0), kInf);
-  EXPECT_NEAR(syncSwitchBound(f.in, model, b + 1.0), b, 1e-6);
-  // The optimum's own switching as the probe: the same bound (its LP is at least the
-  // optimum, so below b - 1 it cannot give up after the probe alone).
-  EXPECT_NEAR(syncSwitchBound(f.in, model, kInf, o.x), b, 1e-6);
-  EXPECT_EQ(syncSwitchBound(f.in, model, o.objective - 1.0, o.x), kInf);
+  EXPECT_GE(full.lps, 2);  // it did branch
+  // Out of LPs before the search ends: no bound.
+  SwitchingBoundOptions few;
+  few.max_lps = 1;
+  EXPECT_EQ(switchingBound(f.in, model, few).bound, kInf);
+  // Known to be above what the caller has: it gives up; just below, it does not.
+  SwitchingBoundOptions give_up;
+  give_up.give_up_above = b - 1.0;
+  EXPECT_EQ(switchingBound(f.in, model, give_up).bound, kInf);
+  give_up.give_up_above = b + 1.0;
+  EXPECT_NEAR(switchingBound(f.in, model, give_up).bound, b, 1e-6);
+  // A floor at the optimum's objective prunes what cannot beat it and changes no bound
+  // above it; a floor above every leaf is the answer (and valid: nothing beats it).
+  SwitchingBoundOptions floor;
+  floor.floor = o.objective;
+  const auto floored = switchingBound(f.in, model, floor);
+  EXPECT_NEAR(floored.bound, std::max(b, o.objective), 1e-6);
+  EXPECT_LE(floored.lps, full.lps);
+  floor.floor = b + 5.0;
+  EXPECT_NEAR(switchingBound(f.in, model, floor).bound, b + 5.0, 1e-9);
 }
 
 }  // namespace
