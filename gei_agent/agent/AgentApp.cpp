@@ -6,7 +6,6 @@
 #include <map>
 #include <mutex>
 #include <optional>
-#include <thread>
 
 #include "common/core/ExitCode.h"
 #include "common/dds/ClockPartitions.h"
@@ -53,7 +52,6 @@ class HouseLoop {
 
   // The run's exit code once it is decided.
   const std::optional<int>& result() const { return result_; }
-  bool clockSeen() const { return clock_seen_; }
 
   void onClocks(const std::vector<gei::msg::SimClock>& clocks) {
     for (const auto& c : clocks)

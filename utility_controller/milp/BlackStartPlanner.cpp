@@ -216,15 +216,15 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
       for (int k = 0; k < n; ++k) x[s][k] = lp.value(open[s][k]);
     return x;
   };
-  // Depth first from a node with LP value v and switch values x: branch on its most
-  // fractional switch column, better child first; a node at or below `best` is pruned, an
-  // infeasible one holds no plan, and one with every switch whole is a leaf.
+  // Depth first from a node with LP value v and switch values x, better child first; a
+  // node at or below `best` is pruned, an infeasible one holds no plan, and one with every
+  // switch whole is a leaf.
   std::function<void(double, const Values&)> explore = [&](double v, const Values& x) {
     if (failed || v <= best) return;
-    // A node whose switches are all whole is a leaf. Otherwise: the ESWs that have been
-    // seen fractional (`escapes`, in the order found), fixed one after the other whether
-    // fractional here or not; a fractional ESW not among them joins them and the search
-    // starts again; then the fractional SSW whose closing the LP spreads most. An ESW the
+    // A node whose switches are all whole is a leaf. Otherwise it branches on: an ESW
+    // seen fractional anywhere so far (`escapes`), fractional here or not, while one is
+    // not fixed; else a fractional ESW, which joins the escapes; else a fractional SSW
+    // (the fewest closing intervals first). An ESW the
     // LP leaves 0.2 % open decouples its two blocks' voltages (on IEEE 123 at 09:30 two
     // such were 2 % of the bound) and the LP moves that escape from switch to switch as they
     // are fixed, while an SSW's closing interval moves the LP little (0.001 % there):
