@@ -81,22 +81,29 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
   }
 }
 
-Publisher& Participant::publisher(const std::string& partition) {
-  if (auto it = publishers_.find(partition); it != publishers_.end()) return *it->second;
-  PublisherQos qos = PUBLISHER_QOS_DEFAULT;
+namespace {
+// The publisher or subscriber of `partition` in `made`, created on first use.
+template <class Entity, class Qos, class Create>
+Entity& ofPartition(std::map<std::string, Entity*>& made, const std::string& partition, Qos qos, Create create,
+                    const std::string& what) {
+  if (auto it = made.find(partition); it != made.end()) return *it->second;
   if (!partition.empty()) qos.partition().push_back(partition.c_str());
-  Publisher* p = participant_->create_publisher(qos);
-  if (p == nullptr) throw std::runtime_error("cannot create a publisher for '" + name_ + "' (partition '" + partition + "')");
-  return *(publishers_[partition] = p);
+  Entity* e = create(qos);
+  if (e == nullptr) throw std::runtime_error("cannot create " + what + " (partition '" + partition + "')");
+  return *(made[partition] = e);
+}
+}  // namespace
+
+Publisher& Participant::publisher(const std::string& partition) {
+  return ofPartition(publishers_, partition, PUBLISHER_QOS_DEFAULT,
+                     [this](const PublisherQos& q) { return participant_->create_publisher(q); },
+                     "a publisher for '" + name_ + "'");
 }
 
 Subscriber& Participant::subscriber(const std::string& partition) {
-  if (auto it = subscribers_.find(partition); it != subscribers_.end()) return *it->second;
-  SubscriberQos qos = SUBSCRIBER_QOS_DEFAULT;
-  if (!partition.empty()) qos.partition().push_back(partition.c_str());
-  Subscriber* s = participant_->create_subscriber(qos);
-  if (s == nullptr) throw std::runtime_error("cannot create a subscriber for '" + name_ + "' (partition '" + partition + "')");
-  return *(subscribers_[partition] = s);
+  return ofPartition(subscribers_, partition, SUBSCRIBER_QOS_DEFAULT,
+                     [this](const SubscriberQos& q) { return participant_->create_subscriber(q); },
+                     "a subscriber for '" + name_ + "'");
 }
 
 Participant::~Participant() {
