@@ -71,6 +71,10 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
                              kParticipantProfile + "'");
   }
   qos.name(options.name);
+  if (options.transport) {
+    qos.transport().user_transports = {options.transport};
+    qos.transport().use_builtin_transports = false;
+  }
   if (const char* ds = std::getenv("GEI_DISCOVERY_SERVER"); ds != nullptr && *ds != 0) {
     useDiscoveryServer(qos, ds);
   }

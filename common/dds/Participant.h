@@ -9,6 +9,7 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/TransportDescriptorInterface.h>
 
 #include <chrono>
 #include <map>
@@ -21,6 +22,9 @@ struct ParticipantOptions {
   int domain_id = 0;
   std::string name;      // shown in discovery; also this node's StepDone key
   std::string qos_file;  // XML profiles; loaded once per process
+  // Replaces the profile's transports when set: tests put Fast DDS's lossy test transport
+  // (test_UDPv4TransportDescriptor) here to show that a lost datagram is repaired.
+  std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> transport = nullptr;
 };
 
 class Participant {

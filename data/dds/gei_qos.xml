@@ -14,9 +14,10 @@
      Heartbeat piggybacking is off on every writer (disable_heartbeat_piggyback): each
      sample carried a heartbeat, and each heartbeat set a timer in the receiving process
      (its event thread woke ~7 times a step in every house; ranges barrier 20-22 -> 16-18
-     ms, a house's CPU -15 %). A lost sample should then be repaired at the writer's
-     periodic heartbeat (3 s), well inside every barrier deadline; no test shows it yet
-     (session 6's notes). Loopback with 4 MiB buffers lost none in the runs measured.
+     ms, a house's CPU -15 %). A lost sample is then repaired at the writer's
+     periodic heartbeat (3 s), well inside every barrier deadline (60 s):
+     tests/common/dds/LossRepairTest.cpp drops first sends over real UDP and sees them
+     back after 2.9-3.0 s. Loopback with 4 MiB buffers lost none in the runs measured.
      Keyed topics allow 512 instances (one per house: the default of 10 breaks them).
      Transport: UDPv4 only (shared memory leaves files in /dev/shm after a crash and was slow
      and flaky at 90 participants, notes/toolchain.md); data sharing is off for the same
