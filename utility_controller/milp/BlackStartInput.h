@@ -164,7 +164,7 @@ struct Options {
   double min_full_milp_s = 15.0;
   // The most a plan found outside CBC spends on its switching bound (switchingBound). On
   // IEEE 123 at 100 % GEI it proves 09:45 on in 0.2-7 s; 09:00-09:30 would need 80 s+.
-  double bound_time_s = 10.0;
+  double bound_time_s = 30.0;
 };
 
 struct BlackStartInput {

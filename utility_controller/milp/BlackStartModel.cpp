@@ -147,6 +147,15 @@ class Builder {
   double zBaseOhm() const { return net_.base_kv_ll * net_.base_kv_ll * 1000.0 / net_.base_kva; }
   double sBasePhaseKva() const { return net_.base_kva / 3.0; }
   double vMaxPu2() const { return 1.1025; }
+  double vMinPu2() const { return 0.9025; }
+  // The band a bus's v column is kept in (scaled), energized or not: a dead bus's v is
+  // seen by no row but its switch lines' relaxed Power_voltage rows, so holding it in the
+  // band cuts off no plan, and those rows' big-M shrinks from the band's top (1.1025) to
+  // its width (0.2): the LP relaxation's fractional switches gain 5.5x less. The TG
+  // block's buses are the exception while the TG is out: TG_voltage fixes its bus at 0.
+  bool inDeadTgBlock(int bus, int k) const { return net_.buses[bus].block == tg_block_ && !tgAvailable(k); }
+  double vLow(int bus, int k) const { return inDeadTgBlock(bus, k) ? 0.0 : kV * vMinPu2(); }
+  double vHigh(int bus, int k) const { return bus == in_.tg.bus && !tgAvailable(k) ? 0.0 : kV * vMaxPu2(); }
   // Voltage columns (v, dv) hold kVScale * pu^2: with pu^2 columns the drop
   // coefficients (~1e-5 per kW) made Clp's LP 15x slower.
   static constexpr double kV = ModelIndex::kVScale;
@@ -282,7 +291,8 @@ class Builder {
         if (!net_.buses[b].phases[p]) continue;
         for (int k = 0; k < n_; ++k)
           x.bus_v_pu2[b][p][k] = milp().addColumn(
-              tag("v_scaled", "bus=" + net_.buses[b].name + ",ph=" + kPhaseName[p], k), 0.0, kV * vMaxPu2());
+              tag("v_scaled", "bus=" + net_.buses[b].name + ",ph=" + kPhaseName[p], k),
+              vLow(static_cast<int>(b), k), kV * vMaxPu2());
       }
   }
 
@@ -623,14 +633,16 @@ class Builder {
   }
 
   /// line_voltage_3: 0.9025 y^B_j <= v_j <= 1.1025 y^B_j (per phase; v = |V|^2).
-  /// The upper side is the column bound 1.1025: a dead bus's v is then free
-  /// below it instead of zero, which no other row can observe (its switch lines
-  /// are relaxed, its flows are zero).
+  /// Both sides are the column bounds (vLow, vHigh): a dead bus's v is then held in
+  /// the band instead of zero, which no other row can observe (its switch lines are
+  /// relaxed, its flows are zero). A row is written only where the lower bound is 0
+  /// (the TG block while the TG is out).
   void lineVoltage3() {
     for (std::size_t b = 0; b < net_.buses.size(); ++b)
       for (int p = 0; p < 3; ++p) {
         if (!net_.buses[b].phases[p]) continue;
         for (int k = 0; k < n_; ++k) {
+          if (vLow(static_cast<int>(b), k) > 0.0) continue;
           const std::string who = "bus=" + net_.buses[b].name + ",ph=" + kPhaseName[p];
           const int v = ix().bus_v_pu2[b][p][k];
           rowGe(tag("line_voltage_3_lo", who, k), 0.0, Expr{}.add(v, 1.0).add(bus_on_[b][k], -0.9025 * kV));
@@ -643,33 +655,32 @@ class Builder {
   /// Only switch lines need the big-M: inside a block both ends and the flows are
   /// zero when the block is dead, so the equality holds exactly either way.
   /// Switch lines are negligible-impedance lines (the paper): no drop term.
-  /// M = 1.1025 + the largest drop term the flow bounds allow.
+  /// M = the largest |v_j - ratio^2 v_i| the voltage columns' bounds allow (vLow, vHigh):
+  /// 0.2 pu^2 but next to the TG's bus while the TG is out.
   void powerVoltage12() {
     const double sb = sBasePhaseKva();
     for (std::size_t l = 0; l < net_.lines.size(); ++l) {
       const auto& L = net_.lines[l];
       const double zb = L.z_base_ohm > 0 ? L.z_base_ohm : zBaseOhm();
-      const double Mf = lineBigM(L);
       for (int k = 0; k < n_; ++k)
         for (int p = 0; p < 3; ++p) {
           if (!L.phases[p]) continue;
           Expr e;
           e.add(ix().bus_v_pu2[L.to][p][k], 1.0)
               .add(ix().bus_v_pu2[L.from][p][k], -L.v_ratio[p] * L.v_ratio[p]);
-          double drop_max = 0.0;
           for (int q = 0; q < 3 && L.switch_index < 0; ++q) {  // switches: negligible impedance
             if (!L.phases[q]) continue;
             const double cr = kV * 2.0 * (L.rbar_ohm[p][q] / zb) / sb;
             const double cx = kV * 2.0 * (L.xbar_ohm[p][q] / zb) / sb;
             e.add(ix().line_p_kw[l][q][k], cr).add(ix().line_q_kvar[l][q][k], cx);
-            drop_max += (std::abs(cr) + std::abs(cx)) * Mf;
           }
           const std::string who = "line=" + L.name + ",ph=" + kPhaseName[p];
           if (L.switch_index < 0) {
             rowEq(tag("Power_voltage", who, k), 0.0, e);
             continue;
           }
-          const double M = kV * vMaxPu2() + drop_max;
+          const double r2 = L.v_ratio[p] * L.v_ratio[p];
+          const double M = std::max(vHigh(L.to, k) - r2 * vLow(L.from, k), r2 * vHigh(L.from, k) - vLow(L.to, k));
           Expr up = e, lo = e;
           up.add(line_on_[l][k], M);
           lo.add(line_on_[l][k], -M);

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <memory>
+#include <queue>
+#include <thread>
 #include <unordered_map>
 
 #include "utility_controller/milp/BlackStartModel.h"
@@ -131,6 +134,7 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
   const auto& cols = model.milp.columns;
   const int n = in.horizon.n;
   const auto t0 = std::chrono::steady_clock::now();
+  auto seconds = [&t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   // The columns branched on: every open switch's closed state per interval.
   std::vector<std::vector<int>> open;
   std::vector<std::size_t> switch_of;  // open[i] is switch switch_of[i]
@@ -143,193 +147,248 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
       switch_of.push_back(s);
     }
   }
+  const auto nopen = open.size();
+  auto kindOf = [&](std::size_t s) { return in.network.switches[switch_of[s]].kind; };
   // Each open switch's closing intervals j (closes in j + 1; n: stays open) at which both
   // its blocks may be energized (a closed switch energizes both).
-  std::vector<std::vector<int>> allowed(open.size());
-  for (std::size_t s = 0; s < open.size(); ++s) {
+  std::vector<std::vector<int>> allowed(nopen);
+  for (std::size_t s = 0; s < nopen; ++s) {
     const auto& w = in.network.switches[switch_of[s]];
     for (int j = 0; j <= n; ++j)
       if (j == n || (cols[model.index.block_on[w.block_a][j]].ub > 0.5 && cols[model.index.block_on[w.block_b][j]].ub > 0.5))
         allowed[s].push_back(j);
   }
-  LpRelaxation lp(model.milp);
-  std::vector<double> lb(cols.size()), ub(cols.size());
-  for (std::size_t j = 0; j < cols.size(); ++j) {
-    lb[j] = cols[j].lb;
-    ub[j] = cols[j].ub;
-  }
-  bool failed = false;
-  auto seconds = [&t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  auto solve = [&](double& v) {
-    if (++out.lps > opt.max_lps || seconds() > opt.time_limit_s) {
-      out.stopped = out.lps > opt.max_lps ? "LP budget spent" : "time limit";
-      failed = true;
-      return LpRelaxation::Result::Failed;
-    }
-    const auto res = lp.solve(v);
-    if (res == LpRelaxation::Result::Failed) {
-      out.stopped = "an LP failed";
-      failed = true;
-    }
-    return res;
+  // A node is the model with some switches' closing confined to a range of intervals.
+  struct Fix {
+    int sw, from, to;  // open[sw] closes in an interval in [from + 1, to + 1] (n + 1: stays open)
   };
-  // Tightens bounds, remembering the old ones on `undo`.
-  using Undo = std::vector<std::tuple<int, double, double>>;
-  auto setBounds = [&](int col, double l, double u, Undo& undo) {
-    undo.emplace_back(col, lb[col], ub[col]);
-    lb[col] = l;
-    ub[col] = u;
-    lp.setColumnBounds(col, l, u);
+  using Values = std::vector<std::vector<double>>;  // the open switch columns' LP values
+  using Bounds = std::vector<std::vector<std::pair<double, double>>>;
+  struct Node {
+    double v;
+    std::vector<Fix> fixes;
+    Values x;
   };
-  auto restore = [&](Undo& undo) {
-    for (auto it = undo.rbegin(); it != undo.rend(); ++it) {
-      const auto [col, l, u] = *it;
-      lb[col] = l;
-      ub[col] = u;
-      lp.setColumnBounds(col, l, u);
-    }
-    undo.clear();
-  };
-  // The switch closes in an interval in [from + 1, to + 1] (n + 1: stays open): open
-  // before `from`, closed from `to` on. False if its bounds forbid that; with `undo`, the
-  // bounds are set.
-  auto closesWithin = [&](const std::vector<int>& y, int from, int to, Undo* undo) {
-    for (int k = 0; k < n; ++k) {
-      if (k < from && lb[y[k]] > 0.0) return false;
-      if (k >= to && ub[y[k]] < 1.0) return false;
-    }
-    if (undo != nullptr)
+  // The open switch columns' bounds at a node; false if its fixes contradict them.
+  auto boundsOf = [&](const std::vector<Fix>& fixes, Bounds& b) {
+    b.assign(nopen, {});
+    for (std::size_t s = 0; s < nopen; ++s)
+      for (int k = 0; k < n; ++k) b[s].emplace_back(cols[open[s][k]].lb, cols[open[s][k]].ub);
+    for (const auto& f : fixes)
       for (int k = 0; k < n; ++k) {
-        if (k < from && ub[y[k]] != 0.0) setBounds(y[k], 0.0, 0.0, *undo);
-        if (k >= to && lb[y[k]] != 1.0) setBounds(y[k], 1.0, 1.0, *undo);
+        auto& [l, u] = b[f.sw][k];
+        if (k < f.from) u = 0.0;
+        if (k >= f.to) l = 1.0;
+        if (l > u) return false;
       }
     return true;
   };
-  double best = opt.floor;  // the bound so far: nothing at or below it needs exploring
-  std::vector<int> escapes;  // ESWs seen fractional (indices into `open`), branched first
-  std::vector<int> survivors(open.size(), -1);  // children above the bound at the last branching
-  // The open switch columns' values in the last LP (all the branching looks at).
-  using Values = std::vector<std::vector<double>>;
-  auto values = [&] {
-    Values x(open.size(), std::vector<double>(n));
-    for (std::size_t s = 0; s < open.size(); ++s)
-      for (int k = 0; k < n; ++k) x[s][k] = lp.value(open[s][k]);
-    return x;
+  // One LP per thread (children are solved side by side), each with its bounds as last set.
+  const int nlp = std::max(1, std::min(2, opt.threads));
+  std::vector<std::unique_ptr<LpRelaxation>> lps;
+  std::vector<Bounds> lp_bounds(nlp);
+  for (int i = 0; i < nlp; ++i) {
+    lps.push_back(std::make_unique<LpRelaxation>(model.milp));
+    boundsOf({}, lp_bounds[i]);
+  }
+  struct Solved {
+    LpRelaxation::Result res = LpRelaxation::Result::Failed;
+    double v = 0.0;
+    Values x;
   };
-  // Depth first from a node with LP value v and switch values x, better child first; a
-  // node at or below `best` is pruned, an infeasible one holds no plan, and one with every
-  // switch whole is a leaf.
-  std::function<void(double, const Values&)> explore = [&](double v, const Values& x) {
-    if (failed || v <= best) return;
-    // A node whose switches are all whole is a leaf. Otherwise it branches on: an ESW
-    // seen fractional anywhere so far (`escapes`), fractional here or not, while one is
-    // not fixed; else a fractional ESW, which joins the escapes; else a fractional SSW
-    // (the fewest closing intervals first). An ESW the
-    // LP leaves 0.2 % open decouples its two blocks' voltages (on IEEE 123 at 09:30 two
-    // such were 2 % of the bound) and the LP moves that escape from switch to switch as they
-    // are fixed, while an SSW's closing interval moves the LP little (0.001 % there):
-    // branched under an SSW's many near-equal children, the ESWs' subtrees repeated.
-    int branch_sw = -1;
-    double most = 1e-6;
-    bool any_fractional = false;
-    std::vector<double> spread(open.size(), 0.0);
-    for (std::size_t s = 0; s < open.size(); ++s)
+  auto solveOn = [&](int i, const Bounds& b) {
+    Solved r;
+    for (std::size_t s = 0; s < nopen; ++s)
+      for (int k = 0; k < n; ++k)
+        if (lp_bounds[i][s][k] != b[s][k]) lps[i]->setColumnBounds(open[s][k], b[s][k].first, b[s][k].second);
+    lp_bounds[i] = b;
+    r.res = lps[i]->solve(r.v);
+    if (r.res == LpRelaxation::Result::Optimal) {
+      r.x.assign(nopen, std::vector<double>(n));
+      for (std::size_t s = 0; s < nopen; ++s)
+        for (int k = 0; k < n; ++k) r.x[s][k] = lps[i]->value(open[s][k]);
+    }
+    return r;
+  };
+  auto fractionalSpread = [&](const Values& x, const Bounds& b) {
+    std::vector<double> spread(nopen, 0.0);
+    for (std::size_t s = 0; s < nopen; ++s)
       for (int k = 0; k < n; ++k) {
-        const double frac = std::min(x[s][k] - lb[open[s][k]], ub[open[s][k]] - x[s][k]);
+        const double frac = std::min(x[s][k] - b[s][k].first, b[s][k].second - x[s][k]);
         if (frac > 1e-6) spread[s] += frac;
       }
-    for (std::size_t s = 0; s < open.size(); ++s) any_fractional = any_fractional || spread[s] > 1e-6;
-    if (!any_fractional) {
-      ++out.leaves;
-      best = v;
-      if (best > opt.give_up_above) {  // the bound can only grow from here
-        out.stopped = "above the bound in hand";
-        failed = true;
-      }
-      return;
+    return spread;
+  };
+  auto isLeaf = [&](const Values& x, const Bounds& b) {
+    for (double s : fractionalSpread(x, b))
+      if (s > 1e-6) return false;
+    return true;
+  };
+
+  // Best first: the open node with the largest LP is expanded next, so that the largest
+  // LP among the open nodes is a valid bound whenever the search stops (on its budget
+  // too), and it ends when that node is a leaf (every switch whole: its LP bounds every
+  // switching left) or at or below the floor.
+  auto lower = [](const Node& a, const Node& b) { return a.v < b.v; };
+  std::priority_queue<Node, std::vector<Node>, decltype(lower)> nodes(lower);
+  std::vector<int> escapes;                 // ESWs seen fractional (indices into `open`), branched first
+  std::vector<int> survivors(nopen, -1);  // children above the floor at the switch's last branching
+  double best_leaf = -kInf;                 // the final bound is at least this
+  bool failed = false;
+  {
+    Bounds b;
+    boundsOf({}, b);
+    ++out.lps;
+    Solved root = solveOn(0, b);
+    if (root.res == LpRelaxation::Result::Failed) {
+      out.stopped = "an LP failed";
+      failed = true;
+    } else if (root.res == LpRelaxation::Result::Optimal) {
+      nodes.push({root.v, {}, std::move(root.x)});
     }
+  }
+  out.bound = opt.floor;  // nothing above the floor: the floor (-inf: no switching is feasible)
+  // What one expansion branches on, and the children it makes.
+  struct Expansion {
+    Node node;
+    int sw = -1;
+    std::vector<std::pair<int, int>> ranges;  // each child's closing range (Fix::from, to)
+    std::vector<Bounds> bounds;               // each child's column bounds
+  };
+  auto expand = [&](Node node) {
+    Expansion e;
+    Bounds b;
+    boundsOf(node.fixes, b);
+    // Branching: an ESW seen fractional anywhere so far (`escapes`) while one is not
+    // fixed, the one whose last branching left the fewest children above the floor (never
+    // branched: first, to learn it; at 09:30 S8's left none where S6's left 9 of 12); else
+    // a fractional ESW, which joins the escapes; else the fractional SSW with the fewest
+    // closing intervals its blocks allow (the TG's: only once the TG is back). The LP
+    // moves its escape from ESW to ESW as they are fixed, while an SSW's closing interval
+    // moves it little: branched under an SSW's near-equal children, the ESWs' subtrees
+    // repeated.
+    const auto spread = fractionalSpread(node.x, b);
     auto isFixed = [&](std::size_t s) {
       for (int k = 0; k < n; ++k)
-        if (lb[open[s][k]] != ub[open[s][k]]) return false;
+        if (b[s][k].first != b[s][k].second) return false;
       return true;
     };
-    // Of the escapes, the one whose last branching left the fewest children above the bound
-    // (never branched: first, to learn it): at 09:30 S8's left none where S6's left 9 of 12.
     int fewest_survivors = std::numeric_limits<int>::max();
     for (int s : escapes)
       if (!isFixed(s) && survivors[s] < fewest_survivors) {
         fewest_survivors = survivors[s];
-        branch_sw = s;
+        e.sw = s;
       }
-    if (branch_sw < 0) {
-      for (std::size_t s = 0; s < open.size() && branch_sw < 0; ++s)
-        if (spread[s] > 1e-6 && in.network.switches[switch_of[s]].kind == SwitchKind::Esw) {
-          escapes.push_back(static_cast<int>(s));
-          branch_sw = static_cast<int>(s);
-        }
-    }
-    if (branch_sw < 0) {
-      // Of the fractional SSWs, the one with the fewest closing intervals its blocks allow
-      // (the TG's: only once the TG is back), so that its level is cheap and prunes most.
+    for (std::size_t s = 0; s < nopen && e.sw < 0; ++s)
+      if (spread[s] > 1e-6 && kindOf(s) == SwitchKind::Esw) {
+        escapes.push_back(static_cast<int>(s));
+        e.sw = static_cast<int>(s);
+      }
+    if (e.sw < 0) {
       std::size_t fewest = static_cast<std::size_t>(n) + 2;
-      for (std::size_t s = 0; s < open.size(); ++s)
+      double most = 1e-6;
+      for (std::size_t s = 0; s < nopen; ++s)
         if (spread[s] > 1e-6 && (allowed[s].size() < fewest || (allowed[s].size() == fewest && spread[s] > most))) {
           fewest = allowed[s].size();
           most = spread[s];
-          branch_sw = static_cast<int>(s);
+          e.sw = static_cast<int>(s);
         }
     }
-    // The children: the switch's closing intervals still open to it, one child each for an
-    // ESW or an SSW with few left; an SSW's otherwise split in two ranges (its LP is often
-    // flat over them: at 09:30 S7 closing in 2..9 gave the same LP, and one child per
-    // interval repeated the ESWs' subtrees under each).
-    const auto& y = open[branch_sw];
+    // The children: the closing intervals still open to the switch, in two ranges when
+    // more than three are left (its LP is often flat over a range: at 09:30 S7 closing in
+    // 2..9 gave the same LP, and a range below the floor is pruned with one LP), else one
+    // child each.
     std::vector<int> left;
-    for (int j : allowed[branch_sw])
-      if (closesWithin(y, j, j, nullptr)) left.push_back(j);
-    std::vector<std::pair<int, int>> ranges;
-    const bool split = in.network.switches[switch_of[branch_sw]].kind == SwitchKind::Ssw && left.size() > 3;
-    if (split) {
+    for (int j : allowed[e.sw]) {
+      Bounds cb;
+      auto fixes = node.fixes;
+      fixes.push_back({e.sw, j, j});
+      if (boundsOf(fixes, cb)) left.push_back(j);
+    }
+    if (left.size() > 3) {
       const std::size_t mid = left.size() / 2;
-      ranges = {{left.front(), left[mid - 1]}, {left[mid], left.back()}};
+      e.ranges = {{left.front(), left[mid - 1]}, {left[mid], left.back()}};
     } else {
-      for (int j : left) ranges.emplace_back(j, j);
+      for (int j : left) e.ranges.emplace_back(j, j);
     }
-    struct Child {
-      double v;
-      int from, to;  // closes in an interval in [from + 1, to + 1] (n + 1: stays open)
-      Values x;
-    };
-    std::vector<Child> children;
-    for (const auto& [from, to] : ranges) {
-      Undo undo;
-      double cv = 0.0;
-      closesWithin(y, from, to, &undo);
-      const auto res = solve(cv);
-      if (opt.trace)
-        opt.trace("node " + std::to_string(v) + ": " + in.network.switches[switch_of[branch_sw]].name + " closes in " +
-                  std::to_string(from + 1) + (to > from ? "-" + std::to_string(to + 1) : "") + " -> " +
-                  (res == LpRelaxation::Result::Optimal ? std::to_string(cv) : "infeasible") + " (best " +
-                  std::to_string(best) + ", " + std::to_string(seconds()) + " s)");
-      if (res == LpRelaxation::Result::Optimal && cv > best) children.push_back({cv, from, to, values()});
-      restore(undo);
-      if (failed) return;
+    for (const auto& [from, to] : e.ranges) {
+      auto fixes = node.fixes;
+      fixes.push_back({e.sw, from, to});
+      e.bounds.emplace_back();
+      boundsOf(fixes, e.bounds.back());
     }
-    survivors[branch_sw] = static_cast<int>(children.size());
-    std::sort(children.begin(), children.end(), [](const Child& a, const Child& b) { return a.v > b.v; });
-    for (const auto& c : children) {
-      if (failed || c.v <= best) break;
-      Undo undo;
-      closesWithin(y, c.from, c.to, &undo);
-      explore(c.v, c.x);
-      restore(undo);
-    }
+    e.node = std::move(node);
+    return e;
   };
-  double root = 0.0;
-  auto res = solve(root);
-  const Values root_x = res == LpRelaxation::Result::Optimal ? values() : Values{};
-  if (res == LpRelaxation::Result::Optimal) explore(root, root_x);
-  out.bound = failed ? kInf : res == LpRelaxation::Result::Infeasible ? opt.floor : best;
+  auto poppable = [&] {
+    if (nodes.empty() || nodes.top().v <= opt.floor) return false;
+    Bounds b;
+    boundsOf(nodes.top().fixes, b);
+    return !isLeaf(nodes.top().x, b);
+  };
+  while (!failed && !nodes.empty()) {
+    const Node& top = nodes.top();
+    if (top.v <= opt.floor) break;
+    if (!poppable()) {  // a leaf on top: its LP bounds every switching left
+      ++out.leaves;
+      out.bound = top.v;
+      break;
+    }
+    if (out.lps >= opt.max_lps || seconds() > opt.time_limit_s) {
+      out.stopped = out.lps >= opt.max_lps ? "LP budget spent" : "time limit";
+      out.bound = top.v;  // the largest open LP
+      break;
+    }
+    // The best `nlp` open nodes are expanded together, their children shared out over the
+    // LPs (the second best would be expanded next anyway unless the search ends first).
+    std::vector<Expansion> batch;
+    while (static_cast<int>(batch.size()) < nlp && poppable()) {
+      Node node = nodes.top();
+      nodes.pop();
+      batch.push_back(expand(std::move(node)));
+    }
+    std::vector<std::pair<std::size_t, std::size_t>> tasks;  // (expansion, child)
+    for (std::size_t e = 0; e < batch.size(); ++e)
+      for (std::size_t c = 0; c < batch[e].ranges.size(); ++c) tasks.emplace_back(e, c);
+    std::vector<Solved> solved(tasks.size());
+    auto work = [&](int i) {
+      for (std::size_t t = static_cast<std::size_t>(i); t < tasks.size(); t += static_cast<std::size_t>(nlp))
+        solved[t] = solveOn(i, batch[tasks[t].first].bounds[tasks[t].second]);
+    };
+    std::vector<std::thread> side;
+    for (int i = 1; i < nlp; ++i) side.emplace_back(work, i);
+    work(0);
+    for (auto& t : side) t.join();
+    std::vector<int> above(batch.size(), 0);
+    for (std::size_t t = 0; t < tasks.size() && !failed; ++t) {
+      ++out.lps;
+      auto& ex = batch[tasks[t].first];
+      const auto [from, to] = ex.ranges[tasks[t].second];
+      auto& r = solved[t];
+      if (opt.trace)
+        opt.trace("node " + std::to_string(ex.node.v) + ": " + in.network.switches[switch_of[ex.sw]].name +
+                  " closes in " + std::to_string(from + 1) + (to > from ? "-" + std::to_string(to + 1) : "") + " -> " +
+                  (r.res == LpRelaxation::Result::Optimal ? std::to_string(r.v) : "infeasible") + " (" +
+                  std::to_string(seconds()) + " s)");
+      if (r.res == LpRelaxation::Result::Failed) {
+        out.stopped = "an LP failed";
+        failed = true;
+        break;
+      }
+      if (r.res != LpRelaxation::Result::Optimal || r.v <= opt.floor) continue;
+      ++above[tasks[t].first];
+      if (isLeaf(r.x, ex.bounds[tasks[t].second])) best_leaf = std::max(best_leaf, r.v);
+      auto fixes = ex.node.fixes;
+      fixes.push_back({ex.sw, from, to});
+      nodes.push({r.v, std::move(fixes), std::move(r.x)});
+    }
+    for (std::size_t e = 0; e < batch.size(); ++e) survivors[batch[e].sw] = above[e];
+    if (best_leaf > opt.give_up_above) {  // the bound can only be at least this
+      out.stopped = "above the bound in hand";
+      failed = true;
+    }
+  }
+  if (failed) out.bound = kInf;
   out.seconds = seconds();
   return out;
 }
@@ -356,15 +415,16 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   const bool relaxation_cheap = !pickups_open || (!in.tg.available.empty() && in.tg.available.front());
   // It gives up once it cannot beat the block level's bound by a tenth of rel_gap.
   auto pointBound = [&](const std::vector<double>& x) {
-    if (!relaxation_cheap) return block_bound;
+    if (!relaxation_cheap || in.options.bound_time_s <= 0.0) return block_bound;
     SwitchingBoundOptions o;
     const double obj = model.milp.objective(x);
     // A tenth of rel_gap above the plan: subtrees that cannot beat that are not explored.
     o.floor = obj + 0.1 * in.options.rel_gap * std::abs(obj);
     o.give_up_above = block_bound - 0.1 * in.options.rel_gap * std::abs(block_bound);
     o.time_limit_s = std::min(in.options.bound_time_s, std::max(0.0, budget - elapsed() - 1.0));
+    o.threads = in.options.threads;
     const auto b = switchingBound(in, model, o);
-    r.log.push_back("switching bound: " + (b.stopped.empty() ? std::to_string(b.bound) : "none (" + b.stopped + ")") +
+    r.log.push_back("switching bound: " + std::to_string(b.bound) + (b.stopped.empty() ? "" : " (stopped: " + b.stopped + ")") +
                     " after " + std::to_string(b.lps) + " LPs, " + std::to_string(b.leaves) + " leaves, " +
                     std::to_string(b.seconds) + " s");
     return std::min(block_bound, b.bound);

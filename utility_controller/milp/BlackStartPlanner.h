@@ -25,31 +25,33 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous = 
 SolveOptions solveOptionsFrom(const Options& o);
 
 // A valid upper bound for the full model: the largest LP relaxation over a branch and
-// bound on the switching alone. Each node fixes open switches closed from some interval on
-// or open through it (switches never open within a plan), branching on the most
-// fractional switch column, depth first, better child first; a node whose LP is at most
-// the bound so far is pruned, and a node with every switch whole is a leaf (its LP bounds
-// its subtree). The plain LP relaxation closes switches a little (0.2-25 %) and so
-// escapes the voltage limits, the TG's fixed voltage and the islands' synchronization:
-// on IEEE 123 at 09:30 it was 2.0 % above the optimum, and with every switch whole its LP
-// is within 0.002 % of it.
+// bound on the switching alone. Each node confines an open switch's closing to a range of
+// intervals (switches never open within a plan); best first, so that the largest LP left
+// open is a valid bound whenever it stops; it ends when that node has every switch whole
+// (its LP bounds every switching left) or is at or below the floor. The plain LP relaxation
+// closes switches a little (1-25 %) and so escapes the voltage limits, the TG's fixed
+// voltage, the islands' synchronization and the frequency limits of a block's pickup: on
+// IEEE 123 at 09:30 it was 2.0 % above the optimum, and with every switch whole its LP is
+// within 0.002 % of it.
 struct SwitchingBoundOptions {
   // The bound is never below this (e.g. a known plan's objective plus the accuracy wanted):
-  // no subtree whose LP is at or below it is explored.
+  // no node whose LP is at or below it is explored.
   double floor = -kInf;
   // Give up (+inf) once the bound is known to exceed this (a bound the caller already has).
   double give_up_above = kInf;
+  // Out of LPs or time, the bound is the largest LP left open (and `stopped` says why).
   int max_lps = 400;
   double time_limit_s = kInf;
+  int threads = 1;  // 2: a node's children are solved side by side on two LPs
   std::function<void(const std::string&)> trace;  // one line per node, when set
 };
 struct SwitchingBound {
-  // +inf when an LP failed, the budget ran out or it gave up; otherwise max(floor, the
-  // largest leaf LP): -inf when no switching is feasible and no floor was given.
+  // +inf when an LP failed or it gave up; otherwise max(floor, the largest LP left open
+  // when it stopped): -inf when no switching is feasible and no floor was given.
   double bound = kInf;
   int lps = 0, leaves = 0;
   double seconds = 0;
-  std::string stopped;  // why it ended without a bound, or empty
+  std::string stopped;  // why it stopped before the end (the bound is then looser), or empty
 };
 SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& model,
                               const SwitchingBoundOptions& options = {});

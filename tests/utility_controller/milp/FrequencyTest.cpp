@@ -145,6 +145,42 @@ TEST(milp_lindist, GfmVoltageAndLineDrop) {
   }
 }
 
+// A bus's v stays in the voltage band energized or not (a dead bus's v is seen only by
+// its switch lines' relaxed rows), so a switch line's Power_voltage big-M is the band's
+// width, 0.2 pu^2, not its top: fractional switches in the LP relaxation gain 5.5x less.
+TEST(milp_lindist, SwitchLineBigMIsTheVoltageBandWidth) {
+  SmallFeeder f(3);
+  const int g = f.block("G", true, 0);
+  const int d = f.block("D");
+  const int ng = f.bus("g", g, true), nd = f.bus("d", d);
+  f.sw("S1", SwitchKind::Esw, ng, nd);
+  f.gfm("BESS1", ng, 30.0);
+  f.geiHouse("h1", nd, 3.0, 3.0);
+  const auto model = buildBlackStartModel(f.in);
+  const double s = ModelIndex::kVScale;
+  for (int p = 0; p < 3; ++p)
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(model.milp.columns[model.index.bus_v_pu2[nd][p][k]].lb, 0.9025 * s, 1e-12);
+      EXPECT_NEAR(model.milp.columns[model.index.bus_v_pu2[nd][p][k]].ub, 1.1025 * s, 1e-12);
+    }
+  int rows = 0;
+  for (const auto& row : model.milp.rows) {
+    if (row.name.rfind("Power_voltage_", 0) != 0) continue;
+    for (const auto& t : row.terms)
+      for (int k = 0; k < 3; ++k)
+        if (t.col == model.index.sw_closed[0][k]) {
+          EXPECT_NEAR(std::abs(t.coef), 0.2 * s, 1e-9) << row.name;
+          ++rows;
+        }
+  }
+  EXPECT_EQ(rows, 2 * 3 * 3);  // both sides, three phases, three intervals
+  // And the optimum still closes S1 and serves the house at the GFM's voltage.
+  const auto o = solveWithCbc(model.milp, solveOptionsFrom(f.in.options));
+  ASSERT_EQ(o.status, SolveStatus::Optimal) << describe(o);
+  EXPECT_GT(o.x[model.index.sw_closed[0][2]], 0.5);
+  EXPECT_NEAR(o.x[model.index.bus_v_pu2[nd][0][2]], o.x[model.index.bus_v_pu2[ng][0][2]], 1e-7);
+}
+
 // A regulator: v_to = ratio^2 v_from - drop.
 TEST(milp_lindist, RegulatorRatio) {
   SmallFeeder f(1);

@@ -226,10 +226,20 @@ TEST(milp_ssw, BranchingOnBothSynchronizingSwitchesGivesAValidBound) {
   EXPECT_GE(b, o.objective - 1e-6);
   EXPECT_LE(b, lpRelaxationBound(model.milp) + 1e-6);
   EXPECT_GE(full.lps, 2);  // it did branch
-  // Out of LPs before the search ends: no bound.
+  // Two LPs side by side search the same tree: the same bound.
+  SwitchingBoundOptions two_lps;
+  two_lps.threads = 2;
+  const auto side_by_side = switchingBound(f.in, model, two_lps);
+  EXPECT_TRUE(side_by_side.stopped.empty()) << side_by_side.stopped;
+  EXPECT_NEAR(side_by_side.bound, b, 1e-6);
+  // Out of LPs before the search ends: the largest LP left open (here the root's, the
+  // plain LP relaxation), valid and looser, and it says why it stopped.
   SwitchingBoundOptions few;
   few.max_lps = 1;
-  EXPECT_EQ(switchingBound(f.in, model, few).bound, kInf);
+  const auto cut_short = switchingBound(f.in, model, few);
+  EXPECT_EQ(cut_short.stopped, "LP budget spent");
+  EXPECT_NEAR(cut_short.bound, lpRelaxationBound(model.milp), 1e-6);
+  EXPECT_GT(cut_short.bound, b + 1e-6);
   // Known to be above what the caller has: it gives up; just below, it does not.
   SwitchingBoundOptions give_up;
   give_up.give_up_above = b - 1.0;
