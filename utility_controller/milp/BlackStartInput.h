@@ -162,8 +162,9 @@ struct Options {
   // so a shorter run overran the step and returned its start. With less time left the
   // best network-checked start is the plan.
   double min_full_milp_s = 15.0;
-  // The most a plan found outside CBC spends on its switching bound (switchingBound). On
-  // IEEE 123 at 100 % GEI it proves 09:45 on in 0.2-7 s; 09:00-09:30 would need 80 s+.
+  // The most a plan found outside CBC spends on its switching bound (switchingBound; 0:
+  // none). On IEEE 123 at 100 % GEI it proves 09:45 on in 0.1-3 s; at 09:00-09:30 proving
+  // 1 % took 20 / 55-65 / 20 s, so 30 s gets two of the three there within the step's 45 s.
   double bound_time_s = 30.0;
 };
 

@@ -408,10 +408,9 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   // switches' closing intervals), the latter only where it is cheap: once the TG is back,
   // or with no passive house left to pick up (0.2-1 s an LP; with hundreds of pickups
   // open one took 5-9 s at 15 % GEI and bounded no better than the block level). On IEEE
-  // 123 at 100 % GEI it proves the plans within 0.05 % from 09:45 on in 0.2-8 s, where the
-  // block level's bound is 2.6-4.8 % above them; at 09:00-09:30 it would need 80 s and more
-  // (241 LPs at 09:30: the LP moves its escape from switch to switch) and gives up after
-  // bound_time_s, so that the block level's bound stands there.
+  // 123 at 100 % GEI it proves the plans within 0.05 % from 09:45 on in 0.1-3 s, where the
+  // block level's bound is 2.6-4.8 % above them; at 09:00-09:30 it stops after
+  // bound_time_s with the largest LP left open (1 % needs 20-65 s there).
   const bool relaxation_cheap = !pickups_open || (!in.tg.available.empty() && in.tg.available.front());
   // It gives up once it cannot beat the block level's bound by a tenth of rel_gap.
   auto pointBound = [&](const std::vector<double>& x) {
