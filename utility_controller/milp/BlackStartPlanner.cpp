@@ -231,8 +231,7 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
   // switching left) or at or below the floor.
   auto lower = [](const Node& a, const Node& b) { return a.v < b.v; };
   std::priority_queue<Node, std::vector<Node>, decltype(lower)> nodes(lower);
-  std::vector<int> escapes;                 // ESWs seen fractional (indices into `open`), branched first
-  std::vector<int> survivors(nopen, -1);  // children above the floor at the switch's last branching
+  std::vector<char> escapes(nopen, 0);  // ESWs seen fractional at some node, branched first
   double best_leaf = -kInf;                 // the final bound is at least this
   bool failed = false;
   {
@@ -259,31 +258,30 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
     Expansion e;
     Bounds b;
     boundsOf(node.fixes, b);
-    // Branching: an ESW seen fractional anywhere so far (`escapes`) while one is not
-    // fixed, the one whose last branching left the fewest children above the floor (never
-    // branched: first, to learn it; at 09:30 S8's left none where S6's left 9 of 12); else
-    // a fractional ESW, which joins the escapes; else the fractional SSW with the fewest
-    // closing intervals its blocks allow (the TG's: only once the TG is back). The LP
-    // moves its escape from ESW to ESW as they are fixed, while an SSW's closing interval
-    // moves it little: branched under an SSW's near-equal children, the ESWs' subtrees
-    // repeated.
+    // Branching: of the ESWs fractional here or seen fractional at an earlier node
+    // (`escapes`) and not yet fixed, the most fractional here (summed over its intervals);
+    // else the fractional SSW with the fewest closing intervals its blocks allow (the
+    // TG's: only once the TG is back). The LP moves its escape from ESW to ESW as they are
+    // fixed, while an SSW's closing interval moves it little: branched under an SSW's
+    // near-equal children, the ESWs' subtrees repeated. At 09:15 on IEEE 123 (100 % GEI)
+    // the most fractional ESW first proved 1 % in 16 LPs, where the first one seen (by
+    // switch index, ranked by how few children its last branching left) took 86.
     const auto spread = fractionalSpread(node.x, b);
     auto isFixed = [&](std::size_t s) {
       for (int k = 0; k < n; ++k)
         if (b[s][k].first != b[s][k].second) return false;
       return true;
     };
-    int fewest_survivors = std::numeric_limits<int>::max();
-    for (int s : escapes)
-      if (!isFixed(s) && survivors[s] < fewest_survivors) {
-        fewest_survivors = survivors[s];
-        e.sw = s;
-      }
-    for (std::size_t s = 0; s < nopen && e.sw < 0; ++s)
-      if (spread[s] > 1e-6 && kindOf(s) == SwitchKind::Esw) {
-        escapes.push_back(static_cast<int>(s));
+    double most_fractional = -1.0;
+    for (std::size_t s = 0; s < nopen; ++s) {
+      if (kindOf(s) != SwitchKind::Esw || isFixed(s)) continue;
+      if (spread[s] <= 1e-6 && !escapes[s]) continue;
+      if (spread[s] > most_fractional) {
+        most_fractional = spread[s];
         e.sw = static_cast<int>(s);
       }
+    }
+    if (e.sw >= 0) escapes[e.sw] = true;
     if (e.sw < 0) {
       std::size_t fewest = static_cast<std::size_t>(n) + 2;
       double most = 1e-6;
@@ -320,16 +318,12 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
     e.node = std::move(node);
     return e;
   };
-  auto poppable = [&] {
-    if (nodes.empty() || nodes.top().v <= opt.floor) return false;
-    Bounds b;
-    boundsOf(nodes.top().fixes, b);
-    return !isLeaf(nodes.top().x, b);
-  };
   while (!failed && !nodes.empty()) {
     const Node& top = nodes.top();
     if (top.v <= opt.floor) break;
-    if (!poppable()) {  // a leaf on top: its LP bounds every switching left
+    Bounds top_bounds;
+    boundsOf(top.fixes, top_bounds);
+    if (isLeaf(top.x, top_bounds)) {  // its LP bounds every switching left
       ++out.leaves;
       out.bound = top.v;
       break;
@@ -339,32 +333,29 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
       out.bound = top.v;  // the largest open LP
       break;
     }
-    // The best `nlp` open nodes are expanded together, their children shared out over the
-    // LPs (the second best would be expanded next anyway unless the search ends first).
-    std::vector<Expansion> batch;
-    while (static_cast<int>(batch.size()) < nlp && poppable()) {
+    // The top node's children are solved side by side on the LPs, child c on LP c mod
+    // nlp, so that each LP's warm start comes from a node next to the one it solves.
+    // Expanding the second best node as well (both LPs busy more of the time) made the
+    // LPs jump across the tree: at 09:00 on IEEE 123, 25 LPs in 30 s instead of 62.
+    Expansion ex;
+    {
       Node node = nodes.top();
       nodes.pop();
-      batch.push_back(expand(std::move(node)));
+      ex = expand(std::move(node));
     }
-    std::vector<std::pair<std::size_t, std::size_t>> tasks;  // (expansion, child)
-    for (std::size_t e = 0; e < batch.size(); ++e)
-      for (std::size_t c = 0; c < batch[e].ranges.size(); ++c) tasks.emplace_back(e, c);
-    std::vector<Solved> solved(tasks.size());
+    std::vector<Solved> solved(ex.ranges.size());
     auto work = [&](int i) {
-      for (std::size_t t = static_cast<std::size_t>(i); t < tasks.size(); t += static_cast<std::size_t>(nlp))
-        solved[t] = solveOn(i, batch[tasks[t].first].bounds[tasks[t].second]);
+      for (std::size_t c = static_cast<std::size_t>(i); c < solved.size(); c += static_cast<std::size_t>(nlp))
+        solved[c] = solveOn(i, ex.bounds[c]);
     };
     std::vector<std::thread> side;
     for (int i = 1; i < nlp; ++i) side.emplace_back(work, i);
     work(0);
     for (auto& t : side) t.join();
-    std::vector<int> above(batch.size(), 0);
-    for (std::size_t t = 0; t < tasks.size() && !failed; ++t) {
+    for (std::size_t c = 0; c < solved.size() && !failed; ++c) {
       ++out.lps;
-      auto& ex = batch[tasks[t].first];
-      const auto [from, to] = ex.ranges[tasks[t].second];
-      auto& r = solved[t];
+      const auto [from, to] = ex.ranges[c];
+      auto& r = solved[c];
       if (opt.trace)
         opt.trace("node " + std::to_string(ex.node.v) + ": " + in.network.switches[switch_of[ex.sw]].name +
                   " closes in " + std::to_string(from + 1) + (to > from ? "-" + std::to_string(to + 1) : "") + " -> " +
@@ -376,13 +367,11 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
         break;
       }
       if (r.res != LpRelaxation::Result::Optimal || r.v <= opt.floor) continue;
-      ++above[tasks[t].first];
-      if (isLeaf(r.x, ex.bounds[tasks[t].second])) best_leaf = std::max(best_leaf, r.v);
+      if (isLeaf(r.x, ex.bounds[c])) best_leaf = std::max(best_leaf, r.v);
       auto fixes = ex.node.fixes;
       fixes.push_back({ex.sw, from, to});
       nodes.push({r.v, std::move(fixes), std::move(r.x)});
     }
-    for (std::size_t e = 0; e < batch.size(); ++e) survivors[batch[e].sw] = above[e];
     if (best_leaf > opt.give_up_above) {  // the bound can only be at least this
       out.stopped = "above the bound in hand";
       failed = true;
