@@ -163,8 +163,8 @@ struct Options {
   // best network-checked start is the plan.
   double min_full_milp_s = 15.0;
   // The most a plan found outside CBC spends on its switching bound (switchingBound; 0:
-  // none). On IEEE 123 at 100 % GEI it proves 09:45 on in 0.1-3 s; at 09:00-09:30 proving
-  // 1 % took 20 / 55-65 / 20 s, so 30 s gets two of the three there within the step's 45 s.
+  // none). On IEEE 123 at 100 % GEI it proves 09:45 on in 0.1-3 s; at 09:00-09:30 it
+  // proves 1 % in 14-17 s and is at 0.3-0.8 % after 30 s, within the step's 45 s.
   double bound_time_s = 30.0;
 };
 

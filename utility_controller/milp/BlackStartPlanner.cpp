@@ -399,7 +399,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   // open one took 5-9 s at 15 % GEI and bounded no better than the block level). On IEEE
   // 123 at 100 % GEI it proves the plans within 0.05 % from 09:45 on in 0.1-3 s, where the
   // block level's bound is 2.6-4.8 % above them; at 09:00-09:30 it stops after
-  // bound_time_s with the largest LP left open (1 % needs 20-65 s there).
+  // bound_time_s with the largest LP left open (0.3-0.8 % there after 30 s, offline).
   const bool relaxation_cheap = !pickups_open || (!in.tg.available.empty() && in.tg.available.front());
   // It gives up once it cannot beat the block level's bound by a tenth of rel_gap.
   auto pointBound = [&](const std::vector<double>& x) {
