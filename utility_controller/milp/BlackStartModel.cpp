@@ -292,7 +292,7 @@ class Builder {
         for (int k = 0; k < n_; ++k)
           x.bus_v_pu2[b][p][k] = milp().addColumn(
               tag("v_scaled", "bus=" + net_.buses[b].name + ",ph=" + kPhaseName[p], k),
-              vLow(static_cast<int>(b), k), kV * vMaxPu2());
+              vLow(static_cast<int>(b), k), vHigh(static_cast<int>(b), k));
       }
   }
 
@@ -645,7 +645,7 @@ class Builder {
           if (vLow(static_cast<int>(b), k) > 0.0) continue;
           const std::string who = "bus=" + net_.buses[b].name + ",ph=" + kPhaseName[p];
           const int v = ix().bus_v_pu2[b][p][k];
-          rowGe(tag("line_voltage_3_lo", who, k), 0.0, Expr{}.add(v, 1.0).add(bus_on_[b][k], -0.9025 * kV));
+          rowGe(tag("line_voltage_3_lo", who, k), 0.0, Expr{}.add(v, 1.0).add(bus_on_[b][k], -vMinPu2() * kV));
         }
       }
   }

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
-#include <limits>
 #include <memory>
 #include <queue>
 #include <thread>
@@ -158,39 +157,34 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
       if (j == n || (cols[model.index.block_on[w.block_a][j]].ub > 0.5 && cols[model.index.block_on[w.block_b][j]].ub > 0.5))
         allowed[s].push_back(j);
   }
-  // A node is the model with some switches' closing confined to a range of intervals.
-  struct Fix {
-    int sw, from, to;  // open[sw] closes in an interval in [from + 1, to + 1] (n + 1: stays open)
-  };
+  // A node is the model with some switches' closing confined to a range of intervals,
+  // held as the open switch columns' bounds.
   using Values = std::vector<std::vector<double>>;  // the open switch columns' LP values
   using Bounds = std::vector<std::vector<std::pair<double, double>>>;
   struct Node {
     double v;
-    std::vector<Fix> fixes;
+    Bounds b;
     Values x;
   };
-  // The open switch columns' bounds at a node; false if its fixes contradict them.
-  auto boundsOf = [&](const std::vector<Fix>& fixes, Bounds& b) {
-    b.assign(nopen, {});
-    for (std::size_t s = 0; s < nopen; ++s)
-      for (int k = 0; k < n; ++k) b[s].emplace_back(cols[open[s][k]].lb, cols[open[s][k]].ub);
-    for (const auto& f : fixes)
-      for (int k = 0; k < n; ++k) {
-        auto& [l, u] = b[f.sw][k];
-        if (k < f.from) u = 0.0;
-        if (k >= f.to) l = 1.0;
-        if (l > u) return false;
-      }
+  Bounds model_bounds(nopen);
+  for (std::size_t s = 0; s < nopen; ++s)
+    for (int k = 0; k < n; ++k) model_bounds[s].emplace_back(cols[open[s][k]].lb, cols[open[s][k]].ub);
+  // One switch's bounds `row` with it closing in an interval in [from + 1, to + 1]
+  // (n + 1: stays open); false if `row` forbids that.
+  auto confine = [&](std::vector<std::pair<double, double>>& row, int from, int to) {
+    for (int k = 0; k < n; ++k) {
+      auto& [l, u] = row[k];
+      if (k < from) u = 0.0;
+      if (k >= to) l = 1.0;
+      if (l > u) return false;
+    }
     return true;
   };
   // One LP per thread (children are solved side by side), each with its bounds as last set.
   const int nlp = std::max(1, std::min(2, opt.threads));
   std::vector<std::unique_ptr<LpRelaxation>> lps;
-  std::vector<Bounds> lp_bounds(nlp);
-  for (int i = 0; i < nlp; ++i) {
-    lps.push_back(std::make_unique<LpRelaxation>(model.milp));
-    boundsOf({}, lp_bounds[i]);
-  }
+  std::vector<Bounds> lp_bounds(nlp, model_bounds);
+  for (int i = 0; i < nlp; ++i) lps.push_back(std::make_unique<LpRelaxation>(model.milp));
   struct Solved {
     LpRelaxation::Result res = LpRelaxation::Result::Failed;
     double v = 0.0;
@@ -235,15 +229,13 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
   double best_leaf = -kInf;                 // the final bound is at least this
   bool failed = false;
   {
-    Bounds b;
-    boundsOf({}, b);
     ++out.lps;
-    Solved root = solveOn(0, b);
+    Solved root = solveOn(0, model_bounds);
     if (root.res == LpRelaxation::Result::Failed) {
       out.stopped = "an LP failed";
       failed = true;
     } else if (root.res == LpRelaxation::Result::Optimal) {
-      nodes.push({root.v, {}, std::move(root.x)});
+      nodes.push({root.v, model_bounds, std::move(root.x)});
     }
   }
   out.bound = opt.floor;  // nothing above the floor: the floor (-inf: no switching is feasible)
@@ -251,13 +243,12 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
   struct Expansion {
     Node node;
     int sw = -1;
-    std::vector<std::pair<int, int>> ranges;  // each child's closing range (Fix::from, to)
+    std::vector<std::pair<int, int>> ranges;  // each child's closing range (confine's from, to)
     std::vector<Bounds> bounds;               // each child's column bounds
   };
   auto expand = [&](Node node) {
     Expansion e;
-    Bounds b;
-    boundsOf(node.fixes, b);
+    const Bounds& b = node.b;
     // Branching: of the ESWs fractional here or seen fractional at an earlier node
     // (`escapes`) and not yet fixed, the most fractional here (summed over its intervals);
     // else the fractional SSW with the fewest closing intervals its blocks allow (the
@@ -298,10 +289,8 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
     // child each.
     std::vector<int> left;
     for (int j : allowed[e.sw]) {
-      Bounds cb;
-      auto fixes = node.fixes;
-      fixes.push_back({e.sw, j, j});
-      if (boundsOf(fixes, cb)) left.push_back(j);
+      auto row = b[e.sw];
+      if (confine(row, j, j)) left.push_back(j);
     }
     if (left.size() > 3) {
       const std::size_t mid = left.size() / 2;
@@ -310,10 +299,8 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
       for (int j : left) e.ranges.emplace_back(j, j);
     }
     for (const auto& [from, to] : e.ranges) {
-      auto fixes = node.fixes;
-      fixes.push_back({e.sw, from, to});
-      e.bounds.emplace_back();
-      boundsOf(fixes, e.bounds.back());
+      e.bounds.push_back(b);
+      confine(e.bounds.back()[e.sw], from, to);
     }
     e.node = std::move(node);
     return e;
@@ -321,9 +308,7 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
   while (!failed && !nodes.empty()) {
     const Node& top = nodes.top();
     if (top.v <= opt.floor) break;
-    Bounds top_bounds;
-    boundsOf(top.fixes, top_bounds);
-    if (isLeaf(top.x, top_bounds)) {  // its LP bounds every switching left
+    if (isLeaf(top.x, top.b)) {  // its LP bounds every switching left
       ++out.leaves;
       out.bound = top.v;
       break;
@@ -368,9 +353,7 @@ SwitchingBound switchingBound(const BlackStartInput& in, const BlackStartModel& 
       }
       if (r.res != LpRelaxation::Result::Optimal || r.v <= opt.floor) continue;
       if (isLeaf(r.x, ex.bounds[c])) best_leaf = std::max(best_leaf, r.v);
-      auto fixes = ex.node.fixes;
-      fixes.push_back({ex.sw, from, to});
-      nodes.push({r.v, std::move(fixes), std::move(r.x)});
+      nodes.push({r.v, std::move(ex.bounds[c]), std::move(r.x)});
     }
     if (best_leaf > opt.give_up_above) {  // the bound can only be at least this
       out.stopped = "above the bound in hand";
