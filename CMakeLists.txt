@@ -14,6 +14,7 @@ set(GEI_SOURCE_ROOT ${CMAKE_SOURCE_DIR})
 
 include(cmake/Dependencies.cmake)
 include(cmake/Helpers.cmake)
+include(cmake/CheckIncludeDirection.cmake)
 
 # Our own code builds warning-clean; generated and third-party code is exempt
 # (gei_our_warnings is applied per target by the helpers).

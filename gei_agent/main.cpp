@@ -12,7 +12,7 @@
 #include "gei_agent/agent/AgentApp.h"
 #include "gei_agent/agent/GeiHouseAgent.h"
 #include "gei_agent/agent/PassiveHouse.h"
-#include "gei_agent/house/DayProfiles.h"
+#include "common/profiles/DayProfiles.h"
 #include "gei_agent/house/FlexCommand.h"
 #include "gei_agent/house/HouseParams.h"
 
@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
     }
     auto params = gei::house::drawHouseParams(scenario.seed, house_id);
     gei::house::validateHouseParams(params, name);
-    auto profiles = gei::house::loadDayProfiles(scenario.profiles_dir);
+    auto profiles = gei::profiles::loadDayProfiles(scenario.profiles_dir);
     std::unique_ptr<gei::agent::HouseBehaviour> house;
     const bool gei = gei::scenario::hasGei(scenario, house_id);
     if (gei) {

@@ -9,7 +9,7 @@
 #include "common/core/ExitCode.h"
 #include "common/runtime/Node.h"
 #include "common/scenario/ScenarioLoader.h"
-#include "gei_agent/house/DayProfiles.h"
+#include "common/profiles/DayProfiles.h"
 #include "utility_controller/app/ControllerApp.h"
 #include "utility_controller/greedy/GreedyPolicy.h"
 #include "utility_controller/milp/PlanCommand.h"
@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
     if (controller.empty())
       controller = scenario.controller == gei::scenario::ControllerKind::kMpc ? "mpc" : "greedy";
     // The utility forecasts its own PVs from the scenario day's irradiance (STC 1000 W/m2).
-    auto profiles = gei::house::loadDayProfiles(scenario.profiles_dir);
+    auto profiles = gei::profiles::loadDayProfiles(scenario.profiles_dir);
     gei::controller::PvForecaster pv_forecast = [scenario, profiles](gei::SimSeconds t) {
       gei::controller::PvForecast out(scenario.pvs.size());
       for (size_t i = 0; i < scenario.pvs.size(); ++i)

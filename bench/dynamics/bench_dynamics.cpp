@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <vector>
 
-#include "grid_sim/dynamics/IslandSimulator.h"
-#include "grid_sim/dynamics/VsgStepResponse.h"
+#include "common/dynamics/IslandSimulator.h"
+#include "common/dynamics/VsgStepResponse.h"
 
 using namespace gei::dynamics;
 

@@ -97,6 +97,9 @@ struct MpcSpec {
   // the real limits.
   double frequency_margin = 0.25;
   double capacity_margin = 0.15;
+  // Each plan's first interval is simulated (VSG dynamics) before it is sent and must
+  // keep every frequency limit within (1 - verify_tolerance) of it, or it is repaired.
+  double verify_tolerance = 0.02;
 };
 
 struct RuntimeSpec {

@@ -238,12 +238,13 @@ Scenario loadScenario(const std::string& path) {
 
   if (top.has("mpc")) {
     auto m = top.map("mpc");
-    m.onlyKeys({"time_limit_s", "rel_gap", "threads", "frequency_margin", "capacity_margin"});
+    m.onlyKeys({"time_limit_s", "rel_gap", "threads", "frequency_margin", "capacity_margin", "verify_tolerance"});
     s.mpc.time_limit_s = m.number("time_limit_s", 0.1, 3600, s.mpc.time_limit_s);
     s.mpc.rel_gap = m.number("rel_gap", 0, 1, s.mpc.rel_gap);
     s.mpc.threads = static_cast<int>(m.number("threads", 1, 64, s.mpc.threads));
     s.mpc.frequency_margin = m.number("frequency_margin", 0, 0.9, s.mpc.frequency_margin);
     s.mpc.capacity_margin = m.number("capacity_margin", 0, 0.9, s.mpc.capacity_margin);
+    s.mpc.verify_tolerance = m.number("verify_tolerance", 0, 0.5, s.mpc.verify_tolerance);
   }
   if (s.controller == ControllerKind::kMpc && s.runtime.plan_deadline_s < s.mpc.time_limit_s + 5)
     top.fail(top.path("runtime"), "expected runtime.plan_deadline_s at least mpc.time_limit_s + 5 s");

@@ -57,6 +57,7 @@ struct PlanDecision {
   double solve_s = 0;
   double gap = 0;
   double objective = 0;
+  int repairs = 0;  // re-solves after the first interval failed the frequency check
 };
 
 }  // namespace gei::state

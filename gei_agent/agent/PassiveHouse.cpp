@@ -7,7 +7,7 @@
 
 namespace gei::agent {
 
-PassiveHouse::PassiveHouse(house::HouseParams params, house::DayProfiles profiles,
+PassiveHouse::PassiveHouse(house::HouseParams params, profiles::DayProfiles profiles,
                            std::uint64_t seed)
     : params_(std::move(params)), profiles_(std::move(profiles)), seed_(seed) {}
 

@@ -4,14 +4,14 @@
 #include <cstdint>
 
 #include "gei_agent/agent/HouseBehaviour.h"
-#include "gei_agent/house/DayProfiles.h"
+#include "common/profiles/DayProfiles.h"
 #include "gei_agent/house/HouseParams.h"
 
 namespace gei::agent {
 
 class PassiveHouse : public HouseBehaviour {
  public:
-  PassiveHouse(house::HouseParams params, house::DayProfiles profiles, std::uint64_t seed);
+  PassiveHouse(house::HouseParams params, profiles::DayProfiles profiles, std::uint64_t seed);
   bool hasGei() const override { return false; }
   state::FlexRange estimateRange(SimSeconds t_k, int dt_s, int horizon) override;
   MeterOutcome operate(SimSeconds t_k, int dt_s, bool served,
@@ -26,7 +26,7 @@ class PassiveHouse : public HouseBehaviour {
     double p_kw;
   };
   house::HouseParams params_;
-  house::DayProfiles profiles_;
+  profiles::DayProfiles profiles_;
   std::uint64_t seed_;
   std::vector<LogRow> log_;
 };

@@ -7,10 +7,14 @@
 #include <cstdint>
 
 #include "common/core/SimTime.h"
-#include "gei_agent/house/DayProfiles.h"
+#include "common/profiles/DayProfiles.h"
 #include "gei_agent/house/HouseParams.h"
 
 namespace gei::house {
+
+// The day's weather and load shape are shared with grid_sim and the utility (common/profiles).
+using profiles::DayProfiles;
+using profiles::loadDayProfiles;
 
 struct ForecastErrorSpec {
   double load_frac = 0.05;  // actual load within +-5 % of forecast (uniform)

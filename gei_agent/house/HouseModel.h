@@ -7,12 +7,16 @@
 #include <vector>
 
 #include "common/core/SimTime.h"
-#include "gei_agent/house/DayProfiles.h"
+#include "common/profiles/DayProfiles.h"
 #include "gei_agent/house/HouseParams.h"
 #include "gei_agent/house/NlpModel.h"
 #include "gei_agent/house/NlpSolver.h"
 
 namespace gei::house {
+
+// The day's weather and load shape are shared with grid_sim and the utility (common/profiles).
+using profiles::DayProfiles;
+using profiles::loadDayProfiles;
 
 // Plant state at the start of an interval.
 struct HouseState {

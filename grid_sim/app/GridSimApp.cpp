@@ -14,7 +14,7 @@
 #include "common/dds/SampleQueue.h"
 #include "common/lockstep/StepBarrier.h"
 #include "common/scenario/ScenarioLoader.h"
-#include "gei_agent/house/DayProfiles.h"
+#include "common/profiles/DayProfiles.h"
 #include "grid_sim/app/Recorder.h"
 #include "grid_sim/app/RunSummary.h"
 #include "common/io/CsvWriter.h"
@@ -80,7 +80,7 @@ GridSimApp::GridSimApp(const runtime::NodeOptions& options, scenario::Scenario s
 int GridSimApp::run(const std::atomic<bool>& stop) {
   const auto wall_start = steady_clock::now();
   const auto& s = scenario_;
-  const auto profiles = house::loadDayProfiles(s.profiles_dir);
+  const auto profiles = profiles::loadDayProfiles(s.profiles_dir);
   const auto gei_houses = scenario::geiHouses(s);
 
   const std::vector<int> house_ids = s.houseIds();
@@ -219,6 +219,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   std::vector<double> pv_cap_kw(s.pvs.size(), std::numeric_limits<double>::infinity());
   double net_served_kwh = 0;
   std::vector<double> plan_solve_s, plan_gap;  // the utility's solver, per step
+  int plan_repairs = 0, plan_fallbacks = 0;
   double phase_s[5] = {0, 0, 0, 0, 0};
   std::string policy;
   const auto sync_check = [&](int i) { return physics.syncCheck(i, topology); };
@@ -296,6 +297,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
       policy = p.policy();
       plan_solve_s.push_back(p.solve_s());
       plan_gap.push_back(p.gap());
+      plan_repairs += p.repairs();
+      plan_fallbacks += p.fallback() ? 1 : 0;
       std::vector<std::string> closes;
       for (const auto& c : p.switches()) {
         if (c.close()) closes.push_back(c.name());
@@ -427,7 +430,9 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     summary.extra()["mpc"] = {{"solves", n},
                               {"median_s", median},
                               {"max_s", sorted.back()},
-                              {"max_gap", *std::max_element(plan_gap.begin(), plan_gap.end())}};
+                              {"max_gap", *std::max_element(plan_gap.begin(), plan_gap.end())},
+                              {"repairs", plan_repairs},
+                              {"fallbacks", plan_fallbacks}};
   }
   {
     auto& x = summary.extra();

@@ -9,8 +9,9 @@
 
 #include "common/core/Error.h"
 #include "common/feeder/DssParser.h"
-#include "grid_sim/dynamics/IslandSimulator.h"
-#include "grid_sim/dynamics/VsgAlgebra.h"
+#include "common/dynamics/IslandSimulator.h"
+#include "common/dynamics/VsgAlgebra.h"
+#include "common/dynamics/VsgResponse.h"
 #include "grid_sim/interlocks/SourceInterlock.h"
 #include "grid_sim/interlocks/SwitchInterlock.h"
 
@@ -492,10 +493,11 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
         r.pred_nadir_hz = r.pred_qss_hz = kNomHz;
         r.pred_rocof_hz_s = 0;
       } else {
-        r.pred_rocof_hz_s = dynamics::rocofHzPerS(r.dp_kw, params);
-        // A reference step moves the frequency through the same response as a load step.
-        r.pred_nadir_hz = r.f_start_hz + dynamics::nadirDeviationHz(r.dp_kw, params) +
-                          (1.0 + dynamics::nadirFactorGamma(params)) * r.shift_step_hz;
+        // The MPC's closed form for the load step and the shift together (VsgResponse.h).
+        const dynamics::VsgResponse predicted(params, r.dp_kw, r.shift_step_hz);
+        r.pred_rocof_hz_s = predicted.peakRateHzPerS();
+        const double lo = predicted.lowestHz(), hi = predicted.highestHz();
+        r.pred_nadir_hz = r.f_start_hz + (std::abs(lo) >= std::abs(hi) ? lo : hi);
         r.pred_qss_hz = dynamics::mergedQssFrequencyHz(run.units, run.demand_kw);
         // The simulated extreme on the side the combined step goes.
         r.sim_nadir_hz = r.pred_nadir_hz <= r.f_start_hz ? sim.f_min_hz : sim.f_max_hz;

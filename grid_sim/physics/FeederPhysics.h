@@ -1,6 +1,6 @@
 #pragma once
 // What happens on the feeder during one interval, given the topology: the VSG frequency
-// dynamics of every island (grid_sim/dynamics), the AC power flow of every island
+// dynamics of every island (common/dynamics), the AC power flow of every island
 // (grid_sim/powerflow) and the limit checks. Replaces the topology-level IslandBalance.
 //
 // Per interval (advance):
@@ -72,8 +72,8 @@ struct GfmPhysics {
   double sim_rocof_hz_s = 0;      // instantaneous, signed largest magnitude
   double sim_rocof_window_hz_s = 0;  // relay-style, 100 ms window
   double sim_qss_hz = 60;
-  double pred_nadir_hz = 60;      // f_start + nad_frequency
-  double pred_rocof_hz_s = 0;     // RoCoF_frequency
+  double pred_nadir_hz = 60;      // f_start + the closed form of the step and shift together (VsgResponse.h)
+  double pred_rocof_hz_s = 0;     // its peak rate
   double pred_qss_hz = 60;        // synchronization / merged droop QSS
   bool over_rating = false;
   std::string rating_reason;      // when over_rating

@@ -190,6 +190,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
     out.solve_s(plan.solve_s);
     out.gap(plan.gap);
     out.objective(plan.objective);
+    out.repairs(plan.repairs);
     const bool ok = plan_out.write(out);
     for (const auto& h : scenario_.houses) {
       DispatchSignal d;

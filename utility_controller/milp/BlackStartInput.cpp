@@ -126,6 +126,11 @@ std::vector<std::string> validate(const BlackStartInput& in) {
       e.push_back(where("gfms", i, "s_rated_kva/h_s/damping+droop/f_nom") + ": expected > 0");
     if (!(g.e_max_kwh >= 0) || g.e_now_kwh < -1e-9 || g.e_now_kwh > g.e_max_kwh + 1e-9)
       e.push_back(where("gfms", i, "e_now_kwh") + ": expected 0 <= e_now <= e_max");
+    if (!(g.governor_tau_s > 0)) e.push_back(where("gfms", i, "governor_tau_s") + ": expected > 0");
+    if (!(g.e_min_kwh >= 0) || g.e_min_kwh > g.e_max_kwh + 1e-9)
+      e.push_back(where("gfms", i, "e_min_kwh") + ": expected 0 <= e_min <= e_max");
+    if (!(g.first_step_scale > 0) || g.first_step_scale > 1.0)
+      e.push_back(where("gfms", i, "first_step_scale") + ": expected in (0, 1]");
     if (!(g.f_min_hz < g.f_max_hz)) e.push_back(where("gfms", i, "f_min_hz/f_max_hz") + ": expected f_min_hz < f_max_hz");
     if (!(g.rocof_max_hz_per_s > 0) || !(g.nadir_max_dev_hz > 0) || !(g.qss_max_dev_hz > 0))
       e.push_back(where("gfms", i, "limits") + ": expected > 0");

@@ -90,10 +90,12 @@ struct Gfm {
   double s_rated_kva = 0.0;
   double e_max_kwh = 0.0;
   double e_now_kwh = 0.0;
+  double e_min_kwh = 0.0;  // the floor the battery may not go below (scenario soc_min * e_max)
   double h_s = 5.0;
   double damping_pu = 0.0;
   double droop_pu = 20.0;
-  double gamma = 0.0;
+  double governor_tau_s = 0.5;  // T_g of the VSG's active-power loop (common/dynamics/VsgParams.h)
+  double gamma = 0.0;           // the paper's nadir factor of a load step (reported nadir column)
   double f_nom_hz = 60.0;
   double v_ref_pu = 1.0;
   double rocof_max_hz_per_s = 1.0;
@@ -108,6 +110,9 @@ struct Gfm {
   double f_min_hz = 0.0;
   double f_max_hz = 1e6;
   double shift_now_hz = 0.0;  // the frequency reference shift applied now
+  // The verifier's cut (PlanVerifier): the first interval's frequency excursions (nadir,
+  // band room, RoCoF) are planned within this fraction of what the limits allow.
+  double first_step_scale = 1.0;
 };
 
 // Grid-following PV: injects only when its block is energized, up to forecast.

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <string>
+#include <tuple>
 
 #include "common/core/Error.h"
+#include "common/dynamics/VsgResponse.h"
 
 namespace gei::milp {
 
@@ -213,7 +216,9 @@ class Builder {
           c.p_kw[p][k] = milp().addColumn(tag("p_gfm", who + ",ph=" + kPhaseName[p], k), -s3, s3);
           c.q_kvar[p][k] = milp().addColumn(tag("q_gfm", who + ",ph=" + kPhaseName[p], k), -s3, s3);
         }
-        c.e_kwh.push_back(milp().addColumn(tag("e_gfm", who, k), 0.0, G.e_max_kwh));
+        // The scenario's SOC floor (never above the energy left now: a battery already
+        // below it may hold or charge, not discharge).
+        c.e_kwh.push_back(milp().addColumn(tag("e_gfm", who, k), std::min(G.e_min_kwh, G.e_now_kwh), G.e_max_kwh));
         c.dv_pu2.push_back(milp().addColumn(tag("dv_gfm_scaled", who, k), -kInf, kInf));
         c.dfqss_hz.push_back(milp().addColumn(tag("dfqss_gfm", who, k), -kInf, kInf));
         c.f_hz.push_back(milp().addColumn(tag("f_gfm", who, k), 0.0, kInf));
@@ -878,18 +883,51 @@ class Builder {
               Expr{}.add(ix().gfm[g].rocof[k], 1.0));
         rowGe(tag("rocof_bound_lo", "gfm=" + G.name, k), -G.rocof_max_hz_per_s,
               Expr{}.add(ix().gfm[g].rocof[k], 1.0));
+        // The rate of a load step and a shift together, at every t (VsgResponse.h): the
+        // paper's row above is its t = 0+ value without the shift.
+        const double scale = k == 0 ? G.first_step_scale : 1.0;
+        const auto& pts = responsePoints(g, dynamics::ResponseQuantity::kRate, k);
+        for (std::size_t j = 0; j < pts.size(); ++j) {
+          Expr e;
+          stepP(g, k, e, pts[j].per_kw);
+          stepShift(g, k, e, pts[j].per_hz);
+          row(tag("rocof_response", "gfm=" + G.name + ",point=" + std::to_string(j), k),
+              -scale * G.rocof_max_hz_per_s, scale * G.rocof_max_hz_per_s, e);
+        }
       }
     }
   }
 
+  // shift_eff[k] - shift_eff[k-1] into e times coef (at k = 0 the shift applied now).
+  void stepShift(std::size_t g, int k, Expr& e, double coef) {
+    e.add(ix().gfm[g].shift_eff_hz[k], coef);
+    if (k > 0)
+      e.add(ix().gfm[g].shift_eff_hz[k - 1], -coef);
+    else
+      e.add(-coef * in_.gfms[g].shift_now_hz);
+  }
+
+  // The points of VsgResponse.h's rows for GFM g: 32 sides for the interval applied now, 16
+  // for the later ones (re-planned before they are applied; 16 sides is a little more
+  // conservative and halves their rows).
+  const std::vector<dynamics::ResponsePoint>& responsePoints(std::size_t g, dynamics::ResponseQuantity what, int k) {
+    const int sides = k == 0 ? 32 : 16;
+    auto key = std::make_tuple(g, what, sides);
+    auto it = response_points_.find(key);
+    if (it != response_points_.end()) return it->second;
+    const auto& G = in_.gfms[g];
+    const dynamics::VsgParams p{G.s_rated_kva, G.h_s, G.damping_pu, G.droop_pu, G.governor_tau_s};
+    return response_points_[key] = dynamics::responseHull(p, what, sides, G.f_nom_hz);
+  }
+  std::map<std::tuple<std::size_t, dynamics::ResponseQuantity, int>, std::vector<dynamics::ResponsePoint>>
+      response_points_;
+
   /// nad_frequency: df^nad = f* sum_p dP^ES / (S^rat (D + k^f)) (1 + gamma);
-  /// nad_frequency_bound: -nadir_max <= df^nad <= nadir_max.
-  /// Not in the paper: the transient's extreme f_{k-1} - df^nad + (1 + gamma) d(shift)
-  /// stays inside the absolute band [f_min, f_max] (the relative bound alone lets a step
-  /// that starts from a low QSS dip below the band grid_sim checks). A step of the
-  /// frequency reference moves the frequency through the same second-order response as
-  /// a load step, so its overshoot factor is the same (grid_sim's simulation agrees
-  /// within a few per cent).
+  /// nad_frequency_bound: -nadir_max <= df^nad <= nadir_max (the paper's rows, for a load
+  /// step alone; df^nad is the plan's reported nadir).
+  /// Not in the paper: the deviation of the load step and the reference shift together,
+  /// from VsgResponse.h's closed form (the shift's response is not the load step's: it
+  /// has its own overshoot and a RoCoF at t = 0+), bounded at every t.
   void nadFrequency() {
     for (std::size_t g = 0; g < in_.gfms.size(); ++g) {
       const auto& G = in_.gfms[g];
@@ -904,22 +942,30 @@ class Builder {
               Expr{}.add(ix().gfm[g].nadir[k], 1.0));
         rowGe(tag("nad_bound_lo", "gfm=" + G.name, k), -G.nadir_max_dev_hz,
               Expr{}.add(ix().gfm[g].nadir[k], 1.0));
-        if (G.f_min_hz > 0.0 || G.f_max_hz < 1e5) {
-          Expr band;
-          band.add(ix().gfm[g].nadir[k], -1.0);
-          band.add(ix().gfm[g].shift_eff_hz[k], 1.0 + G.gamma);
-          if (k > 0) band.add(ix().gfm[g].shift_eff_hz[k - 1], -(1.0 + G.gamma));
-          else band.add(-(1.0 + G.gamma) * G.shift_now_hz);
-          // Now already outside the band (after a disturbance): no step further out.
-          double lo = G.f_min_hz, hi = G.f_max_hz;
-          if (k > 0) {
-            band.add(ix().gfm[g].f_hz[k - 1], 1.0);
-          } else {
-            band.add(G.f_now_hz);
-            lo = std::min(lo, G.f_now_hz);
-            hi = std::max(hi, G.f_now_hz);
+        // The deviation of a load step and a shift together, at every t (VsgResponse.h):
+        // within the nadir bound, and, from the previous interval's frequency, inside the
+        // absolute band [f_min, f_max] (the relative bound alone lets a step that starts
+        // from a low QSS dip below the band grid_sim checks). Now already outside the band
+        // (after a disturbance): no step further out.
+        const double scale = k == 0 ? G.first_step_scale : 1.0;
+        const bool band = G.f_min_hz > 0.0 || G.f_max_hz < 1e5;
+        const auto& pts = responsePoints(g, dynamics::ResponseQuantity::kDeviation, k);
+        for (std::size_t j = 0; j < pts.size(); ++j) {
+          Expr e;
+          stepP(g, k, e, pts[j].per_kw);
+          stepShift(g, k, e, pts[j].per_hz);
+          const std::string who = "gfm=" + G.name + ",point=" + std::to_string(j);
+          double lo = -scale * G.nadir_max_dev_hz, hi = scale * G.nadir_max_dev_hz;
+          if (band && k == 0) {  // one row: the previous frequency is the given one
+            const double f_lo = std::min(G.f_min_hz, G.f_now_hz), f_hi = std::max(G.f_max_hz, G.f_now_hz);
+            lo = std::max(lo, scale * (f_lo - G.f_now_hz));
+            hi = std::min(hi, scale * (f_hi - G.f_now_hz));
           }
-          row(tag("nad_band", "gfm=" + G.name, k), lo, hi, band);
+          row(tag("nad_response", who, k), lo, hi, e);
+          if (band && k > 0) {
+            e.add(ix().gfm[g].f_hz[k - 1], 1.0);
+            row(tag("nad_band", who, k), G.f_min_hz, G.f_max_hz, e);
+          }
         }
       }
     }

@@ -9,11 +9,12 @@
 #include "common/feeder/BusBlocks.h"
 #include "common/feeder/DssParser.h"
 #include "common/scenario/ScenarioLoader.h"
-#include "grid_sim/dynamics/VsgAlgebra.h"
+#include "common/dynamics/VsgAlgebra.h"
 #include "utility_controller/lindist/LinDistModel.h"
 #include "utility_controller/milp/BlackStartJson.h"
 #include "utility_controller/milp/BlackStartPlanner.h"
 #include "utility_controller/milp/FeederNetwork.h"
+#include "utility_controller/mpc/PlanVerifier.h"
 
 namespace gei::mpc {
 
@@ -41,7 +42,7 @@ MpcPolicy::MpcPolicy(const scenario::Scenario& s, MpcOptions options, std::share
     names.push_back(lower(w.name));
   }
   for (const auto& g : s.gfms) roles.gfm_buses.push_back(g.bus);
-  roles.tg_bus = "sourcebus";  // the TG's source bus in the project's feeder (data/ieee123/README.md)
+  roles.tg_bus = lower(feeder.source.bus);  // the TG is the feeder's source
   auto blocks = feeder::computeBusBlocks(feeder, names);
   std::vector<std::pair<std::string, std::vector<std::string>>> labels;
   for (const auto& b : s.blocks) labels.emplace_back(b.name, b.buses);
@@ -61,6 +62,14 @@ MpcPolicy::MpcPolicy(const scenario::Scenario& s, MpcOptions options, std::share
     if (idx < 0) throw InputError(s.feeder_file + ": block " + b.name + " of the scenario is not in the feeder");
     block_of_scenario_.push_back(idx);
   }
+  // The scenario's transmission_grid section must name a bus of the source's block.
+  for (size_t i = 0; i < network_.buses.size(); ++i)
+    if (lower(network_.buses[i].name) == roles.tg_bus) tg_bus_ = static_cast<int>(i);
+  if (tg_bus_ < 0) throw InputError(s.feeder_file + ": the feeder's source bus '" + feeder.source.bus + "' is not in the network");
+  if (s.tg.block >= 0 && s.tg.block < static_cast<int>(block_of_scenario_.size()) &&
+      network_.buses[tg_bus_].block != block_of_scenario_[s.tg.block])
+    throw InputError("scenario transmission_grid.bus '" + s.tg.bus + "': expected a bus of the block of the feeder's source bus '" +
+                     feeder.source.bus + "' (" + s.feeder_file + ")");
   for (const auto& g : s.gfms) {
     dynamics::VsgParams p;
     p.s_rated_kva = g.s_rated_kva;
@@ -100,8 +109,11 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     m.bus = busIndex(spec.bus);
     m.s_rated_kva = spec.s_rated_kva;
     m.e_max_kwh = spec.e_max_kwh;
-    m.e_now_kwh = g < grid.gfms.size() && grid.gfms[g].energy_kwh > 0 ? grid.gfms[g].energy_kwh
-                                                                       : spec.soc_initial * spec.e_max_kwh;
+    // The measured energy once grid_sim has reported one (0 is empty, not unknown).
+    m.e_now_kwh = g < grid.gfms.size() ? std::clamp(grid.gfms[g].energy_kwh, 0.0, spec.e_max_kwh)
+                                       : spec.soc_initial * spec.e_max_kwh;
+    m.e_min_kwh = spec.soc_min * spec.e_max_kwh;
+    m.governor_tau_s = spec.governor_tau_s;
     m.h_s = spec.inertia_h_s;
     m.damping_pu = spec.damping_pu;
     m.droop_pu = spec.droop_pu;
@@ -151,7 +163,7 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     m.picked_up_now = std::binary_search(grid.served_houses.begin(), grid.served_houses.end(), h.id);
     in.houses.push_back(m);
   }
-  in.tg.bus = busIndex("sourcebus");
+  in.tg.bus = tg_bus_;
   in.tg.s_rated_kva = s_.tg.s_rated_kva;
   for (int j = 0; j < s_.horizon; ++j) in.tg.available.push_back(grid.time_s + SimSeconds{j} * s_.dt_s >= s_.tg.returns_at_s);
   in.options.time_limit_s = options_.time_limit_s;
@@ -167,17 +179,34 @@ state::PlanDecision MpcPolicy::plan(const state::GridSnapshot& grid, const std::
   if (!options_.snapshot_dir.empty()) {
     milp::writeSnapshot(options_.snapshot_dir + "/step_" + std::to_string(grid.step) + ".json", in);
   }
-  const auto result = milp::planStep(in, previous_ ? &*previous_ : nullptr);
-  for (const auto& line : result.log) log_->info("step {} mpc: {}", grid.step, line);
+  VerifyLimits lim;
+  lim.frequency_min_hz = s_.limits.frequency_min_hz;
+  lim.frequency_max_hz = s_.limits.frequency_max_hz;
+  lim.qss_max_deviation_hz = s_.limits.qss_max_deviation_hz;
+  lim.nadir_max_deviation_hz = s_.limits.nadir_max_deviation_hz;
+  lim.rocof_hz_per_s = s_.limits.rocof_hz_per_s;
+  lim.tolerance = s_.mpc.verify_tolerance;
+  RepairOptions ro;
+  ro.time_limit_s = options_.time_limit_s;
+  const auto step = planVerified(in, previous_ ? &*previous_ : nullptr, lim, ro,
+                                 [&](bool warn, const std::string& line) {
+                                   if (warn)
+                                     log_->warn("step {} mpc: {}", grid.step, line);
+                                   else
+                                     log_->info("step {} mpc: {}", grid.step, line);
+                                 });
+  const auto& result = step.result;
+  const int repairs = step.repairs;
   MpcStepStats st;
   st.step = grid.step;
-  st.solve_s = result.outcome.time_s;
+  st.solve_s = repairs > 0 ? step.seconds : result.outcome.time_s;
   st.gap = result.outcome.gap;
   st.status = result.plan.status;
   st.fallback = result.plan.source == milp::PlanSource::Fallback;
   st.rows = result.outcome.rows;
   st.columns = result.outcome.columns;
   st.binaries = result.outcome.integers;
+  st.repairs = repairs;
   stats_.push_back(st);
   previous_ = result.plan;
 
@@ -186,6 +215,7 @@ state::PlanDecision MpcPolicy::plan(const state::GridSnapshot& grid, const std::
   d.fallback = st.fallback;
   d.gap = st.gap;
   d.objective = result.plan.objective;
+  d.repairs = repairs;
   for (size_t i = 0; i < s_.switches.size(); ++i) {
     const auto& name = network_.switches[switch_of_scenario_[i]].name;
     for (const auto& [sw, closed] : first.switch_closed)

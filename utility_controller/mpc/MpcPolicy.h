@@ -32,6 +32,7 @@ struct MpcStepStats {
   std::string status;
   bool fallback = false;
   int rows = 0, columns = 0, binaries = 0;
+  int repairs = 0;  // re-solves after the first interval failed the frequency check
 };
 
 class MpcPolicy {
@@ -45,12 +46,15 @@ class MpcPolicy {
   const std::vector<MpcStepStats>& stats() const { return stats_; }
 
  private:
+  static constexpr int kMaxRepairs = 6;
+  static constexpr double kMinRepairS = 2.0;  // no repair started with less time left
   const scenario::Scenario& s_;
   MpcOptions options_;
   std::shared_ptr<spdlog::logger> log_;
   milp::Network network_;             // the feeder, built once
   std::vector<int> switch_of_scenario_;  // scenario switch index -> network switch index
   std::vector<int> block_of_scenario_;   // scenario block index -> network block index
+  int tg_bus_ = -1;                      // network bus index of the feeder's source (the TG)
   std::vector<double> gamma_;            // nadir factor of each GFM (its VSG model)
   std::optional<milp::BlackStartPlan> previous_;
   std::vector<MpcStepStats> stats_;

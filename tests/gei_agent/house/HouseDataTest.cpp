@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "common/core/Error.h"
-#include "gei_agent/house/DayProfiles.h"
+#include "common/profiles/DayProfiles.h"
 #include "gei_agent/house/Forecast.h"
 #include "gei_agent/house/HouseParams.h"
 

@@ -7,7 +7,7 @@
 #include <set>
 
 #include "common/scenario/ScenarioLoader.h"
-#include "grid_sim/dynamics/VsgAlgebra.h"
+#include "common/dynamics/VsgAlgebra.h"
 #include "grid_sim/physics/FeederPhysics.h"
 
 namespace gei::physics {

@@ -3,6 +3,8 @@
 // network, with a bound that holds for the full model.
 #include <gtest/gtest.h>
 
+#include "common/dynamics/VsgResponse.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -207,10 +209,14 @@ TEST(milp_margin, NadirStaysInsideTheAbsoluteBand) {
   const auto banded = planStep(f.in);
   ASSERT_EQ(banded.outcome.status, SolveStatus::Optimal) << banded.log.front();
   const auto& G = f.in.gfms[0];
-  const double per_kw = G.f_nom_hz * (1.0 + G.gamma) / (G.s_rated_kva * (G.damping_pu + G.droop_pu));
+  // The nadir per kW of the GFM's VSG (the rows' closed form, VsgResponse.h); the rows are
+  // conservative by a few per cent of it, never optimistic.
+  const dynamics::VsgParams vsg{G.s_rated_kva, G.h_s, G.damping_pu, G.droop_pu, G.governor_tau_s};
+  const double per_kw = -dynamics::VsgResponse(vsg, 1.0, 0.0).lowestHz();
   const double step_max = (59.7 - 59.5) / per_kw;  // kW the first interval may add
   EXPECT_GT(total(free.plan, 0), step_max + 1.0);
   EXPECT_LE(total(banded.plan, 0), step_max + 1e-4);  // state_tolerance on the k = 1 rows
+  EXPECT_GE(total(banded.plan, 0), 0.9 * step_max);
   EXPECT_GE(banded.plan.gfms[0].f_hz[0], 59.5 - 1e-9);
 
   // A shift may lift it: the band then holds with the shift's step counted.
@@ -218,9 +224,8 @@ TEST(milp_margin, NadirStaysInsideTheAbsoluteBand) {
   f.in.gfms[0].syn_max_hz = 0.5;
   const auto shifted = planStep(f.in);
   ASSERT_EQ(shifted.outcome.status, SolveStatus::Optimal) << shifted.log.front();
-  const double dip = shifted.plan.gfms[0].nadir_dev_hz[0];
-  const double lift = (1.0 + G.gamma) * shifted.plan.gfms[0].shift_hz[0];
-  EXPECT_GE(59.7 - dip + lift, 59.5 - 1e-6);
+  const dynamics::VsgResponse both(vsg, total(shifted.plan, 0), shifted.plan.gfms[0].shift_hz[0]);
+  EXPECT_GE(59.7 + both.lowestHz(), 59.5 - 1e-6);
   EXPECT_GT(total(shifted.plan, 0), step_max + 1.0);  // the shift bought a larger step
 }
 

@@ -50,7 +50,8 @@ TEST(milp_rocof, BlockTooBigWaitsForLargerSourceOrSmallerStep) {
     double p = 0.0;
     for (int q = 0; q < 3; ++q) p += r.plan.gfms[0].p_kw[q][k];
     EXPECT_LE(std::abs(p - prev), 5.0 + 1e-5) << "k " << k + 1;
-    EXPECT_NEAR(r.plan.gfms[0].rocof_hz_per_s[k], 0.2 * (p - prev), 1e-6);
+    // The row holds within the solver's feasibility tolerance (1e-6).
+    EXPECT_NEAR(r.plan.gfms[0].rocof_hz_per_s[k], 0.2 * (p - prev), 1e-6 + 1e-9);
     EXPECT_LE(std::abs(r.plan.gfms[0].rocof_hz_per_s[k]), 1.0 + 1e-7);
     prev = p;
   }
@@ -115,6 +116,23 @@ TEST(milp_battery, EnergyBalanceAndLimit) {
     EXPECT_GE(r.plan.gfms[0].e_kwh[k], -1e-7);
   }
   EXPECT_NEAR(r.plan.servedEnergyKwh(), 3.0, 1e-4);  // all the energy there is
+}
+
+// The scenario's SOC floor: the battery serves only what lies above it.
+TEST(milp_battery, SocFloorBinds) {
+  auto f = stepFeeder(0.0, 4.0);
+  f.in.gfms[0].e_max_kwh = 10.0;
+  f.in.gfms[0].e_now_kwh = 5.0;
+  f.in.gfms[0].e_min_kwh = 3.0;  // soc_min 0.3
+  const auto r = planStep(f.in);
+  ASSERT_EQ(r.outcome.status, SolveStatus::Optimal);
+  for (int k = 0; k < 6; ++k) EXPECT_GE(r.plan.gfms[0].e_kwh[k], 3.0 - 1e-6) << "k " << k + 1;
+  EXPECT_NEAR(r.plan.servedEnergyKwh(), 2.0, 1e-4);  // 5 - 3 kWh, not 5
+  // Already below the floor: nothing is served, and the plan is still found.
+  f.in.gfms[0].e_now_kwh = 2.0;
+  const auto low = planStep(f.in);
+  ASSERT_EQ(low.outcome.status, SolveStatus::Optimal);
+  EXPECT_NEAR(low.plan.servedEnergyKwh(), 0.0, 1e-4);
 }
 
 // Drop_voltage / Voltage_boundary and LinDist3Flow's drop on a real line.

@@ -5,9 +5,9 @@
 #include <numeric>
 
 #include "common/core/Error.h"
-#include "grid_sim/dynamics/IslandSimulator.h"
-#include "grid_sim/dynamics/VsgAlgebra.h"
-#include "grid_sim/dynamics/VsgStepResponse.h"
+#include "common/dynamics/IslandSimulator.h"
+#include "common/dynamics/VsgAlgebra.h"
+#include "common/dynamics/VsgStepResponse.h"
 
 namespace gei::dynamics {
 namespace {

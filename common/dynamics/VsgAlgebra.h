@@ -7,8 +7,8 @@
 // Header-only: include it from the MILP without linking grid_sim.
 #include <vector>
 
-#include "grid_sim/dynamics/VsgParams.h"
-#include "grid_sim/dynamics/VsgStepResponse.h"
+#include "common/dynamics/VsgParams.h"
+#include "common/dynamics/VsgStepResponse.h"
 
 namespace gei::dynamics {
 

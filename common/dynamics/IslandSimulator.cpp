@@ -1,4 +1,4 @@
-#include "grid_sim/dynamics/IslandSimulator.h"
+#include "common/dynamics/IslandSimulator.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -6,7 +6,7 @@
 #include <deque>
 
 #include "common/core/Error.h"
-#include "grid_sim/dynamics/VsgAlgebra.h"
+#include "common/dynamics/VsgAlgebra.h"
 
 namespace gei::dynamics {
 namespace {

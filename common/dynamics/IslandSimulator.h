@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "grid_sim/dynamics/VsgParams.h"
+#include "common/dynamics/VsgParams.h"
 
 namespace gei::dynamics {
 

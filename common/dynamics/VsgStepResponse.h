@@ -11,7 +11,7 @@
 #include <limits>
 #include <numbers>
 
-#include "grid_sim/dynamics/VsgParams.h"
+#include "common/dynamics/VsgParams.h"
 
 namespace gei::dynamics {
 

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "common/core/Error.h"
-#include "grid_sim/dynamics/VsgAlgebra.h"
-#include "grid_sim/dynamics/VsgStepResponse.h"
+#include "common/dynamics/VsgAlgebra.h"
+#include "common/dynamics/VsgStepResponse.h"
 
 namespace gei::dynamics {
 namespace {

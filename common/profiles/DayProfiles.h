@@ -7,7 +7,7 @@
 
 #include "common/core/SimTime.h"
 
-namespace gei::house {
+namespace gei::profiles {
 
 struct DayProfiles {
   static constexpr SimSeconds kSampleDt_s = 900;
@@ -31,4 +31,4 @@ DayProfiles loadDayProfiles(const std::string& data_dir);
 // The same from explicit files.
 DayProfiles loadDayProfiles(const std::string& weather_csv, const std::string& load_csv);
 
-}  // namespace gei::house
+}  // namespace gei::profiles

@@ -1,4 +1,4 @@
-#include "gei_agent/house/DayProfiles.h"
+#include "common/profiles/DayProfiles.h"
 
 #include <cmath>
 #include <fstream>
@@ -6,7 +6,7 @@
 
 #include "common/core/Error.h"
 
-namespace gei::house {
+namespace gei::profiles {
 namespace {
 
 std::vector<std::string> splitCsv(const std::string& line) {
@@ -109,4 +109,4 @@ DayProfiles loadDayProfiles(const std::string& data_dir) {
                          data_dir + "/profiles/residential_load.csv");
 }
 
-}  // namespace gei::house
+}  // namespace gei::profiles

@@ -1,0 +1,1 @@
+gei_library(gei_profiles SOURCES DayProfiles.cpp DEPS gei_core)

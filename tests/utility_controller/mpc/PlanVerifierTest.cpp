@@ -1,0 +1,125 @@
+// The plan's first interval simulated before it is sent, and the repair that follows a
+// failed check (PlanVerifier.h), on a small hand-checkable feeder.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/dynamics/VsgResponse.h"
+#include "tests/utility_controller/milp/SmallFeeder.h"
+#include "utility_controller/mpc/PlanVerifier.h"
+
+namespace gei::mpc {
+namespace {
+
+using milp::test::SmallFeeder;
+
+// G (live, 30 kVA; the default scenario's VSG: H 5 s, D 20, k_f 100, T_g 0.5 s) with a GEI
+// house of range [0, 25] kW in its own block: the MILP picks up as much as its nadir row
+// allows at once.
+SmallFeeder liveFeeder(double milp_nadir_hz) {
+  SmallFeeder f(4);
+  const int g = f.block("G", true, 0);
+  const int ng = f.bus("g", g, true);
+  auto& G = f.gfm("BESS1", ng, 30.0);
+  G.damping_pu = 20.0;
+  G.droop_pu = 100.0;
+  G.governor_tau_s = 0.5;
+  G.nadir_max_dev_hz = milp_nadir_hz;
+  f.geiHouse("h1", ng, 0.0, 25.0);
+  return f;
+}
+
+double firstStepKw(const milp::BlackStartPlan& p) {
+  double kw = 0;
+  for (const auto& ph : p.gfms[0].p_kw)
+    if (!ph.empty()) kw += ph[0];
+  return kw;
+}
+
+VerifyLimits wide() {
+  VerifyLimits l;
+  l.frequency_min_hz = 55.0;
+  l.frequency_max_hz = 65.0;
+  l.qss_max_deviation_hz = 3.0;
+  l.rocof_hz_per_s = 10.0;
+  l.nadir_max_deviation_hz = 0.2;
+  return l;
+}
+
+TEST(mpc_verifier, SimulatedNadirMatchesTheClosedForm) {
+  auto f = liveFeeder(0.2);
+  const auto r = milp::planStep(f.in);
+  ASSERT_EQ(r.plan.source, milp::PlanSource::Milp);
+  const double step = firstStepKw(r.plan);
+  EXPECT_GT(step, 5.0);
+  const auto v = verifyFirstInterval(f.in, r.plan, wide());
+  ASSERT_EQ(v.gfms.size(), 1u);
+  EXPECT_NEAR(v.gfms[0].step_kw, step, 1e-9);  // from 0 kW now
+  const dynamics::VsgResponse a({30.0, 5.0, 20.0, 100.0, 0.5}, step, v.gfms[0].shift_step_hz);
+  EXPECT_NEAR(v.gfms[0].f_min_hz - v.gfms[0].f_start_hz, a.lowestHz(), 1e-3 * std::abs(a.lowestHz()));
+  // The MILP planned its nadir within its row (0.2 Hz); the simulation agrees.
+  EXPECT_LE(v.gfms[0].f_start_hz - v.gfms[0].f_min_hz, 0.2 * (1 + 1e-3));
+}
+
+TEST(mpc_verifier, AFailingFirstIntervalIsRepairedAndTheRepairHolds) {
+  // The MILP may dip 0.2 Hz; the check allows 0.1 Hz: the first plan fails it.
+  auto f = liveFeeder(0.2);
+  auto lim = wide();
+  lim.nadir_max_deviation_hz = 0.1;
+  const auto first = milp::planStep(f.in);
+  ASSERT_FALSE(verifyFirstInterval(f.in, first.plan, lim).ok);
+  int warnings = 0;
+  const auto step = planVerified(f.in, nullptr, lim, {}, [&](bool warn, const std::string&) { warnings += warn; });
+  EXPECT_GE(step.repairs, 1);
+  EXPECT_GE(warnings, step.repairs);
+  ASSERT_EQ(step.result.plan.source, milp::PlanSource::Milp);
+  EXPECT_TRUE(step.verdict.ok) << step.verdict.describe();
+  const auto again = verifyFirstInterval(f.in, step.result.plan, lim);
+  EXPECT_TRUE(again.ok);
+  EXPECT_LE(again.gfms[0].f_start_hz - again.gfms[0].f_min_hz, 0.1 * (1 - lim.tolerance) + 1e-9);
+  // Smaller than the failed one, and not needlessly small.
+  EXPECT_LT(firstStepKw(step.result.plan), firstStepKw(first.plan));
+  EXPECT_GT(firstStepKw(step.result.plan), 0.5 * firstStepKw(first.plan) * 0.98 * 0.9);
+}
+
+TEST(mpc_verifier, NoRepairLeftSendsTheFallback) {
+  auto f = liveFeeder(0.2);
+  auto lim = wide();
+  lim.nadir_max_deviation_hz = 0.1;
+  RepairOptions o;
+  o.max_repairs = 0;
+  const auto step = planVerified(f.in, nullptr, lim, o, [](bool, const std::string&) {});
+  EXPECT_EQ(step.repairs, 0);
+  EXPECT_EQ(step.result.plan.source, milp::PlanSource::Fallback);
+}
+
+TEST(mpc_verifier, AMergeIsSimulatedAsOneIsland) {
+  // Two live GFMs in islands 0 and 1 at different frequencies; the plan closes the SSW
+  // between them: one island, one nadir, both GFMs share it.
+  SmallFeeder f(3);
+  const int a = f.block("A", true, 0), b = f.block("B", true, 1);
+  const int na = f.bus("a", a, true), nb = f.bus("b", b, true);
+  f.sw("S7", milp::SwitchKind::Ssw, na, nb);
+  for (int g = 0; g < 2; ++g) {
+    auto& G = f.gfm(g == 0 ? "BESS1" : "BESS2", g == 0 ? na : nb, 30.0);
+    G.damping_pu = 20.0, G.droop_pu = 100.0, G.governor_tau_s = 0.5;
+    G.f_now_hz = g == 0 ? 59.9 : 59.8;
+  }
+  milp::BlackStartPlan p;
+  p.n = 3;
+  p.switch_closed = {{true, true, true}};
+  p.block_energized = {{true, true, true}, {true, true, true}};
+  p.gfms.resize(2);
+  for (auto& g : p.gfms) {
+    g.p_kw[0] = {1.0, 1.0, 1.0};
+    g.shift_hz = {0.0, 0.0, 0.0};
+  }
+  const auto v = verifyFirstInterval(f.in, p, wide());
+  ASSERT_EQ(v.gfms.size(), 2u);
+  EXPECT_EQ(v.gfms[0].island, v.gfms[1].island);
+  EXPECT_NEAR(v.gfms[0].f_start_hz, 59.85, 1e-9);  // equal inertias: the mean
+  EXPECT_DOUBLE_EQ(v.gfms[0].f_min_hz, v.gfms[1].f_min_hz);
+}
+
+}  // namespace
+}  // namespace gei::mpc

@@ -1,0 +1,212 @@
+#include "utility_controller/mpc/PlanVerifier.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+
+#include "common/dynamics/IslandSimulator.h"
+
+namespace gei::mpc {
+namespace {
+
+// Union-find over blocks.
+struct Islands {
+  std::vector<int> parent;
+  explicit Islands(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int b) { return parent[b] == b ? b : parent[b] = find(parent[b]); }
+  void join(int a, int b) { parent[find(a)] = find(b); }
+};
+
+dynamics::VsgParams paramsOf(const milp::Gfm& g) {
+  return {g.s_rated_kva, g.h_s, g.damping_pu, g.droop_pu, g.governor_tau_s};
+}
+
+double planKw(const milp::GfmPlan& g) {
+  double p = 0;
+  for (const auto& ph : g.p_kw)
+    if (!ph.empty()) p += ph[0];
+  return p;
+}
+
+}  // namespace
+
+std::string PlanVerdict::describe() const {
+  if (ok) return "ok";
+  std::ostringstream o;
+  bool first = true;
+  for (const auto& g : gfms) {
+    if (g.ratio <= 1.0) continue;
+    o << (first ? "" : "; ") << g.name << ": " << g.worst << " at " << g.ratio << " of its limit (step "
+      << g.step_kw << " kW, shift step " << g.shift_step_hz << " Hz; simulated f " << g.f_min_hz << "-" << g.f_max_hz
+      << " Hz, RoCoF " << g.rocof_hz_s << " Hz/s, QSS " << g.f_end_hz << " Hz)";
+    first = false;
+  }
+  return o.str();
+}
+
+PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::BlackStartPlan& plan,
+                                const VerifyLimits& lim) {
+  PlanVerdict verdict;
+  const auto& net = in.network;
+  const std::size_t nb = net.blocks.size();
+  if (plan.n < 1 || plan.gfms.size() != in.gfms.size()) return verdict;
+
+  // The islands of interval 1: energized blocks joined by closed switches.
+  Islands next(nb);
+  for (std::size_t s = 0; s < net.switches.size(); ++s) {
+    const auto& w = net.switches[s];
+    if (plan.switch_closed[s][0] && plan.block_energized[w.block_a][0] && plan.block_energized[w.block_b][0])
+      next.join(w.block_a, w.block_b);
+  }
+  const int tg_block = in.tg.bus >= 0 ? net.buses[in.tg.bus].block : -1;
+  const bool tg_on = !in.tg.available.empty() && in.tg.available.front();
+
+  struct Group {  // GFMs that share a frequency now
+    std::vector<std::size_t> gfms;
+  };
+  std::vector<int> island_of(in.gfms.size(), -1);
+  std::vector<int> roots;
+  for (std::size_t g = 0; g < in.gfms.size(); ++g) {
+    const int b = net.buses[in.gfms[g].bus].block;
+    if (!plan.block_energized[b][0]) continue;
+    const int root = next.find(b);
+    if (tg_on && tg_block >= 0 && plan.block_energized[tg_block][0] && next.find(tg_block) == root) continue;
+    auto it = std::find(roots.begin(), roots.end(), root);
+    island_of[g] = static_cast<int>(it - roots.begin());
+    if (it == roots.end()) roots.push_back(root);
+  }
+  verdict.gfms.resize(in.gfms.size());
+  for (std::size_t g = 0; g < in.gfms.size(); ++g) {
+    auto& v = verdict.gfms[g];
+    v.name = in.gfms[g].name;
+    v.island = island_of[g];
+    v.step_kw = planKw(plan.gfms[g]) - in.gfms[g].p_now_kw;
+    v.shift_step_hz = (plan.gfms[g].shift_hz.empty() ? 0.0 : plan.gfms[g].shift_hz[0]) - in.gfms[g].shift_now_hz;
+  }
+
+  for (int isl = 0; isl < static_cast<int>(roots.size()); ++isl) {
+    // Members grouped by the island they are in now (a merge joins groups).
+    std::vector<Group> groups;
+    std::vector<int> group_key;
+    for (std::size_t g = 0; g < in.gfms.size(); ++g) {
+      if (island_of[g] != isl) continue;
+      const auto& blk = net.blocks[net.buses[in.gfms[g].bus].block];
+      const int key = blk.energized_now ? blk.island_now : -1 - static_cast<int>(g);
+      auto it = std::find(group_key.begin(), group_key.end(), key);
+      if (it == group_key.end()) {
+        group_key.push_back(key);
+        groups.push_back({});
+        it = group_key.end() - 1;
+      }
+      groups[static_cast<std::size_t>(it - group_key.begin())].gfms.push_back(g);
+    }
+    dynamics::IslandSimOptions o;
+    o.duration_s = static_cast<double>(in.horizon.dt_s);
+    o.dt_s = lim.sim_dt_s;
+    o.f_nom_hz = in.gfms.front().f_nom_hz;
+    std::vector<dynamics::GfmUnit> units;
+    std::vector<std::size_t> order;
+    dynamics::IslandState state;
+    double before_kw = 0, step_kw = 0;
+    for (const auto& grp : groups) {
+      // Settled now at the measured frequency with the shifts applied now.
+      std::vector<dynamics::GfmUnit> now;
+      for (std::size_t g : grp.gfms) now.push_back({in.gfms[g].name, paramsOf(in.gfms[g]), 0.0, in.gfms[g].shift_now_hz});
+      dynamics::IslandState st;
+      st.f_hz = in.gfms[grp.gfms.front()].f_now_hz;
+      const double dw = (st.f_hz - o.f_nom_hz) / o.f_nom_hz;
+      for (std::size_t j = 0; j < grp.gfms.size(); ++j) {
+        const auto& G = in.gfms[grp.gfms[j]];
+        const double dwi = dw - G.shift_now_hz / o.f_nom_hz;
+        st.p_m_kw.push_back(-G.droop_pu * G.s_rated_kva * dwi);
+        before_kw += -(G.damping_pu + G.droop_pu) * G.s_rated_kva * dwi;  // its settled output
+        step_kw += verdict.gfms[grp.gfms[j]].step_kw;
+      }
+      for (std::size_t j = 0; j < grp.gfms.size(); ++j) {
+        const auto& G = in.gfms[grp.gfms[j]];
+        units.push_back({G.name, paramsOf(G), 0.0, plan.gfms[grp.gfms[j]].shift_hz.empty() ? 0.0 : plan.gfms[grp.gfms[j]].shift_hz[0]});
+        order.push_back(grp.gfms[j]);
+      }
+      if (state.p_m_kw.empty()) {
+        state = st;
+      } else {
+        std::vector<dynamics::GfmUnit> earlier(units.begin(), units.end() - static_cast<long>(now.size()));
+        state = dynamics::mergeStates(earlier, state, now, st);
+      }
+    }
+    for (std::size_t g : order) {
+      verdict.gfms[g].f_min_hz = std::numeric_limits<double>::infinity();
+      verdict.gfms[g].f_max_hz = -std::numeric_limits<double>::infinity();
+      verdict.gfms[g].f_start_hz = state.f_hz;
+    }
+    for (double m : {1.0 - lim.step_mismatch, 1.0 + lim.step_mismatch}) {
+      const auto r = dynamics::simulateIsland(units, state, {{0.0, before_kw + m * step_kw}}, o);
+      const double keep = 1.0 - lim.tolerance, nom = o.f_nom_hz;
+      auto ratio = [&](double excursion, double room) { return room > 0 ? excursion / (keep * room) : 1e9; };
+      for (std::size_t j = 0; j < order.size(); ++j) {
+        auto& v = verdict.gfms[order[j]];
+        auto note = [&](double x, const char* what) {
+          if (x > v.ratio) v.ratio = x, v.worst = what;
+        };
+        if (r.status != dynamics::SimStatus::kOk) {
+          note(1e9, "simulation diverged");
+          continue;
+        }
+        v.f_min_hz = std::min(v.f_min_hz, r.f_min_hz);
+        v.f_max_hz = std::max(v.f_max_hz, r.f_max_hz);
+        if (std::abs(r.rocof_max_hz_s) > std::abs(v.rocof_hz_s)) v.rocof_hz_s = r.rocof_max_hz_s;
+        v.f_end_hz = r.f_end_hz;
+        note(ratio(nom - r.f_min_hz, nom - lim.frequency_min_hz), "band (low)");
+        note(ratio(r.f_max_hz - nom, lim.frequency_max_hz - nom), "band (high)");
+        note(ratio(std::max(r.f_start_hz - r.f_min_hz, r.f_max_hz - r.f_start_hz), lim.nadir_max_deviation_hz), "nadir");
+        note(ratio(std::abs(r.rocof_max_hz_s), lim.rocof_hz_per_s), "RoCoF");
+        note(ratio(std::abs(r.f_end_hz - nom), lim.qss_max_deviation_hz), "QSS");
+      }
+    }
+  }
+  for (const auto& v : verdict.gfms)
+    if (v.ratio > 1.0) verdict.ok = false;
+  return verdict;
+}
+
+VerifiedStep planVerified(milp::BlackStartInput in, const milp::BlackStartPlan* previous, const VerifyLimits& lim,
+                          const RepairOptions& options,
+                          const std::function<void(bool warn, const std::string& line)>& log) {
+  const auto started = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
+  VerifiedStep out;
+  out.result = milp::planStep(in, previous);
+  for (const auto& line : out.result.log) log(false, line);
+  out.verdict = verifyFirstInterval(in, out.result.plan, lim);
+  while (!out.verdict.ok && out.result.plan.source == milp::PlanSource::Milp) {
+    const double left = options.time_limit_s - elapsed();
+    if (out.repairs >= options.max_repairs || left < options.min_repair_s) break;
+    for (std::size_t g = 0; g < out.verdict.gfms.size(); ++g) {
+      const double ratio = out.verdict.gfms[g].ratio;
+      if (ratio > 1.0)
+        in.gfms[g].first_step_scale = std::max(0.02, in.gfms[g].first_step_scale * std::min(0.9, 0.98 / ratio));
+    }
+    ++out.repairs;
+    log(true, "repair " + std::to_string(out.repairs) + ": the first interval fails the frequency check (" +
+                  out.verdict.describe() + "); solving again");
+    in.options.time_limit_s = left;
+    in.options.bound_time_s = 0.0;
+    out.result = milp::planStep(in, previous);
+    for (const auto& line : out.result.log) log(false, "repair " + std::to_string(out.repairs) + ": " + line);
+    out.verdict = verifyFirstInterval(in, out.result.plan, lim);
+  }
+  if (!out.verdict.ok) {
+    log(true, "no plan passed the frequency check after " + std::to_string(out.repairs) + " repairs (" +
+                  out.verdict.describe() + "); sending the fallback plan");
+    out.result.plan = milp::fallbackPlan(in, "no plan passed the frequency check");
+  } else if (out.repairs > 0) {
+    log(true, "repair " + std::to_string(out.repairs) + " passed the frequency check");
+  }
+  out.seconds = elapsed();
+  return out;
+}
+
+}  // namespace gei::mpc
