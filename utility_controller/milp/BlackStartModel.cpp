@@ -15,6 +15,9 @@ namespace gei::milp {
 namespace {
 
 const char* kPhaseName[3] = {"a", "b", "c"};
+// How far (a fraction of the nadir bound) a step may move a frequency that is already
+// outside the band further out (nad_response rows).
+constexpr double kOutsideBandRoom = 0.05;
 
 int countPhases(const PhaseSet& p) { return (p[0] ? 1 : 0) + (p[1] ? 1 : 0) + (p[2] ? 1 : 0); }
 
@@ -957,9 +960,12 @@ class Builder {
           const std::string who = "gfm=" + G.name + ",point=" + std::to_string(j);
           double lo = -scale * G.nadir_max_dev_hz, hi = scale * G.nadir_max_dev_hz;
           if (band && k == 0) {  // one row: the previous frequency is the given one
-            const double f_lo = std::min(G.f_min_hz, G.f_now_hz), f_hi = std::max(G.f_max_hz, G.f_now_hz);
-            lo = std::max(lo, scale * (f_lo - G.f_now_hz));
-            hi = std::min(hi, scale * (f_hi - G.f_now_hz));
+            // Outside the band already: at most a twentieth of the nadir bound further
+            // out. Not zero: the rows' points lie a little outside the response curve, so
+            // a zero room would forbid the steps back towards the band as well.
+            const double out = kOutsideBandRoom * G.nadir_max_dev_hz;
+            lo = std::max(lo, scale * (G.f_now_hz >= G.f_min_hz ? G.f_min_hz - G.f_now_hz : -out));
+            hi = std::min(hi, scale * (G.f_now_hz <= G.f_max_hz ? G.f_max_hz - G.f_now_hz : out));
           }
           row(tag("nad_response", who, k), lo, hi, e);
           if (band && k > 0) {

@@ -1,6 +1,7 @@
 #include "utility_controller/milp/BlackStartPlan.h"
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <unordered_map>
 
@@ -118,7 +119,18 @@ BlackStartPlan extractPlan(const BlackStartInput& in, const BlackStartModel& mod
   return p;
 }
 
-BlackStartPlan fallbackPlan(const BlackStartInput& in, const std::string& reason) {
+namespace {
+// The previous plan's dispatch of house `id` at its interval j (0-based; the last repeated).
+std::optional<double> previousDispatch(const BlackStartPlan* previous, const std::string& id, int j) {
+  if (previous == nullptr) return std::nullopt;
+  for (const auto& h : previous->houses)
+    if (h.id == id && !h.dispatch_kw.empty())
+      return h.dispatch_kw[static_cast<std::size_t>(std::min<int>(j, static_cast<int>(h.dispatch_kw.size()) - 1))];
+  return std::nullopt;
+}
+}  // namespace
+
+BlackStartPlan fallbackPlan(const BlackStartInput& in, const std::string& reason, const BlackStartPlan* previous) {
   BlackStartPlan p = skeleton(in);
   p.source = PlanSource::Fallback;
   p.status = "fallback: " + reason;
@@ -134,8 +146,12 @@ BlackStartPlan fallbackPlan(const BlackStartInput& in, const std::string& reason
       const bool live = net.blocks[net.buses[H.bus].block].energized_now;
       auto& hp = p.houses[h];
       if (H.has_gei) {
+        // What the previous plan had for this interval (else zero net power), inside the
+        // house's range: the lower bound, every house's largest export at once, is a step
+        // the GFMs cannot take.
         hp.picked_up[k] = live;
-        hp.dispatch_kw[k] = live ? H.lower_kw[k] : 0.0;
+        const double want = previousDispatch(previous, H.id, k + 1).value_or(0.0);
+        hp.dispatch_kw[k] = live ? std::clamp(want, H.lower_kw[k], std::max(H.lower_kw[k], H.upper_kw[k])) : 0.0;
       } else {
         hp.picked_up[k] = live && H.picked_up_now;
         hp.dispatch_kw[k] = hp.picked_up[k] ? H.forecast_kw[k] : 0.0;

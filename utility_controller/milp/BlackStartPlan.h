@@ -73,9 +73,11 @@ BlackStartPlan extractPlan(const BlackStartInput& in, const BlackStartModel& mod
 
 // Safe plan when no solution exists: present switch states kept, energized
 // blocks stay energized (nothing new is energized), GEI houses in energized
-// blocks at their lower bounds, passive houses keep their connection, PVs in
+// blocks at the previous plan's dispatch for the interval (zero without one),
+// clamped to their ranges, passive houses keep their connection, PVs in
 // energized blocks at their forecast, GFM shifts zero.
-BlackStartPlan fallbackPlan(const BlackStartInput& in, const std::string& reason);
+BlackStartPlan fallbackPlan(const BlackStartInput& in, const std::string& reason,
+                            const BlackStartPlan* previous = nullptr);
 
 // A MIP start for `model` from the previous step's plan shifted one interval
 // (interval j of the new plan = interval j+1 of the old, the last repeated).

@@ -532,7 +532,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
   if (r.outcome.hasSolution()) {
     r.plan = extractPlan(in, model, r.outcome);
   } else {
-    r.plan = fallbackPlan(in, toString(r.outcome.status));
+    r.plan = fallbackPlan(in, toString(r.outcome.status), previous);
     r.log.push_back("milp: no usable solution (" + std::string(toString(r.outcome.status)) +
                     "); applying the safe fallback plan");
   }

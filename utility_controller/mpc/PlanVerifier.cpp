@@ -201,7 +201,7 @@ VerifiedStep planVerified(milp::BlackStartInput in, const milp::BlackStartPlan* 
   if (!out.verdict.ok) {
     log(true, "no plan passed the frequency check after " + std::to_string(out.repairs) + " repairs (" +
                   out.verdict.describe() + "); sending the fallback plan");
-    out.result.plan = milp::fallbackPlan(in, "no plan passed the frequency check");
+    out.result.plan = milp::fallbackPlan(in, "no plan passed the frequency check", previous);
   } else if (out.repairs > 0) {
     log(true, "repair " + std::to_string(out.repairs) + " passed the frequency check");
   }
