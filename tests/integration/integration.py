@@ -170,6 +170,30 @@ def test_house_dies_mid_run():
     print("PASS house dies mid-run")
 
 
+def test_mpc_repair():
+    """The MPC's check of each plan's first interval (PlanVerifier): with no planning
+    margin and a check that wants 40 % of every frequency limit free, the MILP's first
+    plans fail it in simulation and are repaired; what grid_sim then records keeps the
+    limits, and the repairs are counted in the summary."""
+    scenario = variant([("controller: greedy", "controller: mpc"),
+                        ("  threads: 2\n", "  threads: 2\n  frequency_margin: 0\n  verify_tolerance: 0.4\n")],
+                       "mpc_repair")
+    out = run(scenario, 134)
+    s = json.loads((out / "summary.json").read_text())
+    mpc = s.get("mpc") or {}
+    check(mpc.get("repairs", 0) >= 1, f"no plan was repaired: {mpc}")
+    check(s["limit_violations"]["total"] == 0, f"limit violations: {s['limit_violations']}")
+    log = (out / "logs/utility.log").read_text()
+    check("passed the frequency check" in log, "no repair passed the frequency check")
+    # Every recorded interval within 60 % of the limits, as the check asked.
+    for r in rows(out, "frequency_check.csv"):
+        if r["tg_tied"] == "1":
+            continue
+        check(abs(float(r["sim_rocof_hz_s"])) <= 0.6 * 2.0 + 0.05,
+              f"step {r['step']} {r['gfm']}: RoCoF {r['sim_rocof_hz_s']} Hz/s above what the check allowed")
+    print(f"PASS mpc_repair ({mpc['repairs']} repairs, {mpc.get('fallbacks', 0)} fallbacks, no violation)")
+
+
 def test_bad_scenario_exit_code():
     """A malformed or inconsistent scenario: exit code 2 and a message naming file and field."""
     bad = variant([("horizon: 12", "horizon: 99")], "bad")
@@ -189,7 +213,7 @@ def test_bad_scenario_exit_code():
     print("PASS bad scenario exit code")
 
 
-TESTS = {f.__name__[5:]: f for f in (test_lockstep_sequence, test_deterministic, test_house_never_starts,
+TESTS = {f.__name__[5:]: f for f in (test_lockstep_sequence, test_deterministic, test_house_never_starts, test_mpc_repair,
                                      test_house_dies_mid_run, test_bad_scenario_exit_code)}
 
 if __name__ == "__main__":
