@@ -175,7 +175,8 @@ def test_mpc_repair():
     margin and a check that wants 40 % of every frequency limit free, the MILP's first
     plans fail it in simulation and are repaired; what grid_sim then records keeps the
     limits, and the repairs are counted in the summary."""
-    scenario = variant([("controller: greedy", "controller: mpc"),
+    # 30 s a step: room for repairs after the first solve (about 8 s here).
+    scenario = variant([("controller: greedy", "controller: mpc"), ("time_limit_s: 8", "time_limit_s: 30"),
                         ("  threads: 2\n", "  threads: 2\n  frequency_margin: 0\n  verify_tolerance: 0.4\n")],
                        "mpc_repair")
     out = run(scenario, 134)
