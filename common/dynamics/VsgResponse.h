@@ -159,6 +159,7 @@ class VsgResponse {
     const auto dn = n.derivative();
     const double b = d_shift_hz / (wn2 * tg);
     dev_ = n.with(qss + d_shift_hz, qss * n.p() - b * dn.p(), qss * n.q() - b * dn.q());
+    damping_ratio_ = sigma / std::sqrt(wn2);
   }
 
   // f(t) - f(0-), Hz, t >= 0.
@@ -169,6 +170,12 @@ class VsgResponse {
   // Lowest and highest f(t) - f(0-) over t >= 0 (the nadir and the zenith; 0 included).
   double lowestHz() const { return dev_.range().first; }
   double highestHz() const { return dev_.range().second; }
+  // The first t > 0 where df/dt = 0 (the first extremum); infinity if there is none.
+  double firstExtremumTime_s() const {
+    const auto z = dev_.derivative().firstZeros();
+    return z.empty() ? std::numeric_limits<double>::infinity() : z.front();
+  }
+  double dampingRatio() const { return damping_ratio_; }
   // The largest |df/dt| over t >= 0, signed.
   double peakRateHzPerS() const {
     const auto [lo, hi] = dev_.derivative().range();
@@ -177,6 +184,7 @@ class VsgResponse {
 
  private:
   SecondOrderTransient dev_;
+  double damping_ratio_ = 0.0;
 };
 
 // Points (u, v) such that, for every (dP, d_shift), the largest and the smallest deviation

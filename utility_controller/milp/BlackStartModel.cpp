@@ -891,11 +891,11 @@ class Builder {
         const double scale = k == 0 ? G.first_step_scale : 1.0;
         const auto& pts = responsePoints(g, dynamics::ResponseQuantity::kRate, k);
         for (std::size_t j = 0; j < pts.size(); ++j) {
-          Expr e;
-          stepP(g, k, e, pts[j].per_kw);
-          stepShift(g, k, e, pts[j].per_hz);
+          Expr rate;
+          stepP(g, k, rate, pts[j].per_kw);
+          stepShift(g, k, rate, pts[j].per_hz);
           row(tag("rocof_response", "gfm=" + G.name + ",point=" + std::to_string(j), k),
-              -scale * G.rocof_max_hz_per_s, scale * G.rocof_max_hz_per_s, e);
+              -scale * G.rocof_max_hz_per_s, scale * G.rocof_max_hz_per_s, rate);
         }
       }
     }
@@ -954,9 +954,9 @@ class Builder {
         const bool band = G.f_min_hz > 0.0 || G.f_max_hz < 1e5;
         const auto& pts = responsePoints(g, dynamics::ResponseQuantity::kDeviation, k);
         for (std::size_t j = 0; j < pts.size(); ++j) {
-          Expr e;
-          stepP(g, k, e, pts[j].per_kw);
-          stepShift(g, k, e, pts[j].per_hz);
+          Expr dev;
+          stepP(g, k, dev, pts[j].per_kw);
+          stepShift(g, k, dev, pts[j].per_hz);
           const std::string who = "gfm=" + G.name + ",point=" + std::to_string(j);
           double lo = -scale * G.nadir_max_dev_hz, hi = scale * G.nadir_max_dev_hz;
           if (band && k == 0) {  // one row: the previous frequency is the given one
@@ -967,10 +967,10 @@ class Builder {
             lo = std::max(lo, scale * (G.f_now_hz >= G.f_min_hz ? G.f_min_hz - G.f_now_hz : -out));
             hi = std::min(hi, scale * (G.f_now_hz <= G.f_max_hz ? G.f_max_hz - G.f_now_hz : out));
           }
-          row(tag("nad_response", who, k), lo, hi, e);
+          row(tag("nad_response", who, k), lo, hi, dev);
           if (band && k > 0) {
-            e.add(ix().gfm[g].f_hz[k - 1], 1.0);
-            row(tag("nad_band", who, k), G.f_min_hz, G.f_max_hz, e);
+            dev.add(ix().gfm[g].f_hz[k - 1], 1.0);
+            row(tag("nad_band", who, k), G.f_min_hz, G.f_max_hz, dev);
           }
         }
       }

@@ -80,6 +80,12 @@ MpcPolicy::MpcPolicy(const scenario::Scenario& s, MpcOptions options, std::share
     gamma_.push_back(dynamics::nadirFactorGamma(p));
   }
   if (!options_.snapshot_dir.empty()) std::filesystem::create_directories(options_.snapshot_dir);
+  verify_limits_.frequency_min_hz = s.limits.frequency_min_hz;
+  verify_limits_.frequency_max_hz = s.limits.frequency_max_hz;
+  verify_limits_.qss_max_deviation_hz = s.limits.qss_max_deviation_hz;
+  verify_limits_.nadir_max_deviation_hz = s.limits.nadir_max_deviation_hz;
+  verify_limits_.rocof_hz_per_s = s.limits.rocof_hz_per_s;
+  verify_limits_.tolerance = s.mpc.verify_tolerance;
 }
 
 milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
@@ -179,16 +185,9 @@ state::PlanDecision MpcPolicy::plan(const state::GridSnapshot& grid, const std::
   if (!options_.snapshot_dir.empty()) {
     milp::writeSnapshot(options_.snapshot_dir + "/step_" + std::to_string(grid.step) + ".json", in);
   }
-  VerifyLimits lim;
-  lim.frequency_min_hz = s_.limits.frequency_min_hz;
-  lim.frequency_max_hz = s_.limits.frequency_max_hz;
-  lim.qss_max_deviation_hz = s_.limits.qss_max_deviation_hz;
-  lim.nadir_max_deviation_hz = s_.limits.nadir_max_deviation_hz;
-  lim.rocof_hz_per_s = s_.limits.rocof_hz_per_s;
-  lim.tolerance = s_.mpc.verify_tolerance;
   RepairOptions ro;
   ro.time_limit_s = options_.time_limit_s;
-  const auto step = planVerified(in, previous_ ? &*previous_ : nullptr, lim, ro,
+  const auto step = planVerified(in, previous_ ? &*previous_ : nullptr, verify_limits_, ro,
                                  [&](bool warn, const std::string& line) {
                                    if (warn)
                                      log_->warn("step {} mpc: {}", grid.step, line);

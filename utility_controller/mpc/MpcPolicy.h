@@ -14,6 +14,7 @@
 #include "common/state/GridSnapshot.h"
 #include "utility_controller/milp/BlackStartInput.h"
 #include "utility_controller/milp/BlackStartPlan.h"
+#include "utility_controller/mpc/PlanVerifier.h"
 
 namespace gei::mpc {
 
@@ -54,6 +55,7 @@ class MpcPolicy {
   milp::Network network_;             // the feeder, built once
   std::vector<int> switch_of_scenario_;  // scenario switch index -> network switch index
   std::vector<int> block_of_scenario_;   // scenario block index -> network block index
+  VerifyLimits verify_limits_;           // the scenario's frequency limits, for the plan check
   int tg_bus_ = -1;                      // network bus index of the feeder's source (the TG)
   std::vector<double> gamma_;            // nadir factor of each GFM (its VSG model)
   std::optional<milp::BlackStartPlan> previous_;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <sstream>
 
@@ -64,9 +65,6 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
   const int tg_block = in.tg.bus >= 0 ? net.buses[in.tg.bus].block : -1;
   const bool tg_on = !in.tg.available.empty() && in.tg.available.front();
 
-  struct Group {  // GFMs that share a frequency now
-    std::vector<std::size_t> gfms;
-  };
   std::vector<int> island_of(in.gfms.size(), -1);
   std::vector<int> roots;
   for (std::size_t g = 0; g < in.gfms.size(); ++g) {
@@ -88,20 +86,13 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
   }
 
   for (int isl = 0; isl < static_cast<int>(roots.size()); ++isl) {
-    // Members grouped by the island they are in now (a merge joins groups).
-    std::vector<Group> groups;
-    std::vector<int> group_key;
+    // Members grouped by the island they are in now (a merge joins groups); a GFM whose
+    // block is dead now starts a group of its own.
+    std::map<int, std::vector<std::size_t>> groups;
     for (std::size_t g = 0; g < in.gfms.size(); ++g) {
       if (island_of[g] != isl) continue;
       const auto& blk = net.blocks[net.buses[in.gfms[g].bus].block];
-      const int key = blk.energized_now ? blk.island_now : -1 - static_cast<int>(g);
-      auto it = std::find(group_key.begin(), group_key.end(), key);
-      if (it == group_key.end()) {
-        group_key.push_back(key);
-        groups.push_back({});
-        it = group_key.end() - 1;
-      }
-      groups[static_cast<std::size_t>(it - group_key.begin())].gfms.push_back(g);
+      groups[blk.energized_now ? blk.island_now : -1 - static_cast<int>(g)].push_back(g);
     }
     dynamics::IslandSimOptions o;
     o.duration_s = static_cast<double>(in.horizon.dt_s);
@@ -111,24 +102,24 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
     std::vector<std::size_t> order;
     dynamics::IslandState state;
     double before_kw = 0, step_kw = 0;
-    for (const auto& grp : groups) {
+    for (const auto& [key, members] : groups) {
       // Settled now at the measured frequency with the shifts applied now.
       std::vector<dynamics::GfmUnit> now;
-      for (std::size_t g : grp.gfms) now.push_back({in.gfms[g].name, paramsOf(in.gfms[g]), 0.0, in.gfms[g].shift_now_hz});
+      for (std::size_t g : members) now.push_back({in.gfms[g].name, paramsOf(in.gfms[g]), 0.0, in.gfms[g].shift_now_hz});
       dynamics::IslandState st;
-      st.f_hz = in.gfms[grp.gfms.front()].f_now_hz;
+      st.f_hz = in.gfms[members.front()].f_now_hz;
       const double dw = (st.f_hz - o.f_nom_hz) / o.f_nom_hz;
-      for (std::size_t j = 0; j < grp.gfms.size(); ++j) {
-        const auto& G = in.gfms[grp.gfms[j]];
+      for (std::size_t j = 0; j < members.size(); ++j) {
+        const auto& G = in.gfms[members[j]];
         const double dwi = dw - G.shift_now_hz / o.f_nom_hz;
         st.p_m_kw.push_back(-G.droop_pu * G.s_rated_kva * dwi);
         before_kw += -(G.damping_pu + G.droop_pu) * G.s_rated_kva * dwi;  // its settled output
-        step_kw += verdict.gfms[grp.gfms[j]].step_kw;
+        step_kw += verdict.gfms[members[j]].step_kw;
       }
-      for (std::size_t j = 0; j < grp.gfms.size(); ++j) {
-        const auto& G = in.gfms[grp.gfms[j]];
-        units.push_back({G.name, paramsOf(G), 0.0, plan.gfms[grp.gfms[j]].shift_hz.empty() ? 0.0 : plan.gfms[grp.gfms[j]].shift_hz[0]});
-        order.push_back(grp.gfms[j]);
+      for (std::size_t j = 0; j < members.size(); ++j) {
+        const auto& G = in.gfms[members[j]];
+        units.push_back({G.name, paramsOf(G), 0.0, plan.gfms[members[j]].shift_hz.empty() ? 0.0 : plan.gfms[members[j]].shift_hz[0]});
+        order.push_back(members[j]);
       }
       if (state.p_m_kw.empty()) {
         state = st;
@@ -142,7 +133,10 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
       verdict.gfms[g].f_max_hz = -std::numeric_limits<double>::infinity();
       verdict.gfms[g].f_start_hz = state.f_hz;
     }
-    for (double m : {1.0 - lim.step_mismatch, 1.0 + lim.step_mismatch}) {
+    // Both ends of the step's stated mismatch (one simulation when there is none).
+    std::vector<double> scales{1.0 - lim.step_mismatch};
+    if (lim.step_mismatch > 0.0) scales.push_back(1.0 + lim.step_mismatch);
+    for (double m : scales) {
       const auto r = dynamics::simulateIsland(units, state, {{0.0, before_kw + m * step_kw}}, o);
       const double keep = 1.0 - lim.tolerance, nom = o.f_nom_hz;
       auto ratio = [&](double excursion, double room) { return room > 0 ? excursion / (keep * room) : 1e9; };
