@@ -172,7 +172,7 @@ DispatchCheck GeiHouse::validateDispatch(const std::vector<double>* dispatch_kw,
     return c;
   }
   c.ref_kw.resize(d.size());
-  bool clipped = false;
+  double worst = 0.0;  // the largest clip beyond the tolerance
   for (std::size_t s = 0; s < d.size(); ++s) {
     if (!std::isfinite(d[s])) {
       c.ref_kw.clear();
@@ -188,9 +188,14 @@ DispatchCheck GeiHouse::validateDispatch(const std::vector<double>* dispatch_kw,
       return c;
     }
     c.ref_kw[s] = std::clamp(d[s], lo, up);
-    clipped = clipped || c.ref_kw[s] != d[s];
+    // Beyond the solver's feasibility tolerance: a real clip, not the MILP's rounding.
+    const double by = std::abs(c.ref_kw[s] - d[s]);
+    if (by > kClipToleranceKw && by > worst) {
+      worst = by;
+      c.reason = "k=" + std::to_string(s + 1) + " by " + std::to_string(by) + " kW";
+    }
   }
-  c.verdict = clipped ? DispatchCheck::Verdict::kClipped : DispatchCheck::Verdict::kOk;
+  c.verdict = worst > 0.0 ? DispatchCheck::Verdict::kClipped : DispatchCheck::Verdict::kOk;
   return c;
 }
 
@@ -220,7 +225,7 @@ MeterSample GeiHouse::operate(SimSeconds t_k, bool served, const std::vector<dou
       row.dispatch_status = "rejected: " + check.reason;
     } else {
       track = true;
-      row.dispatch_status = check.verdict == DispatchCheck::Verdict::kOk ? "ok" : "clipped";
+      row.dispatch_status = check.verdict == DispatchCheck::Verdict::kOk ? "ok" : "clipped " + check.reason;
       row.dispatch_kw = check.ref_kw.front();
     }
   } else {

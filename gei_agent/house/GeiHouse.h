@@ -64,6 +64,8 @@ struct MeterSample {
   HouseLogRow log;
 };
 
+inline constexpr double kClipToleranceKw = 1e-6;
+
 class GeiHouse {
  public:
   // Throws gei::InputError if the parameters are outside physical ranges.
@@ -78,6 +80,8 @@ class GeiHouse {
 
   // Wrong length, non-finite, or further than tol outside [lower, upper] -> rejected;
   // slightly outside -> clipped into the range. tol = 0.5 kW + 10 % of the range width.
+  // Only a clip of more than kClipToleranceKw counts (the MILP meets its rows to 1e-6);
+  // the reason names the interval and the amount of the largest.
   static DispatchCheck validateDispatch(const std::vector<double>* dispatch_kw, const FlexRange& range);
 
   const HouseParams& params() const { return p_; }

@@ -315,14 +315,20 @@ class Builder {
     auto& x = ix();
     for (std::size_t b = 0; b < net_.blocks.size(); ++b)
       if (!src_[b] && static_cast<int>(b) != tg_block_)
-        for (int k = 0; k < n_; ++k) milp().columns[x.block_on[b][k]].obj = in_.options.block_weight_kwh;
+        for (int k = 0; k < n_; ++k) {
+          milp().columns[x.block_on[b][k]].obj = in_.options.block_weight_kwh;
+          milp().tie_break_columns.push_back(x.block_on[b][k]);
+        }
     for (std::size_t h = 0; h < in_.houses.size(); ++h)
       for (int k = 0; k < n_; ++k) {
         milp().columns[x.house_kw[h][k]].obj = dt_h_;
         milp().columns[x.house_shed_kw[h][k]].obj = -in_.options.shed_penalty * dt_h_;
       }
     for (auto& g : x.gfm)
-      for (int k = 0; k < n_; ++k) milp().columns[g.delta[k]].obj = -1e-3;
+      for (int k = 0; k < n_; ++k) {
+        milp().columns[g.delta[k]].obj = -1e-3;
+        milp().tie_break_columns.push_back(g.delta[k]);
+      }
   }
 
   /// Bus_Block_3: y^L_{ij,t+k} = y^BB_{b,t+k} for lines (i,j) inside block b;
@@ -662,7 +668,8 @@ class Builder {
   /// (v_i times ratio^2 for regulators and transformers).
   /// Only switch lines need the big-M: inside a block both ends and the flows are
   /// zero when the block is dead, so the equality holds exactly either way.
-  /// Switch lines are negligible-impedance lines (the paper): no drop term.
+  /// A switch line keeps its impedance: six of IEEE 123's fourteen switches are real line
+  /// segments (the paper treats every switch as negligible impedance).
   /// M = the largest |v_j - ratio^2 v_i| the voltage columns' bounds allow (vLow, vHigh):
   /// 0.2 pu^2 but next to the TG's bus while the TG is out.
   void powerVoltage12() {
@@ -676,7 +683,7 @@ class Builder {
           Expr e;
           e.add(ix().bus_v_pu2[L.to][p][k], 1.0)
               .add(ix().bus_v_pu2[L.from][p][k], -L.v_ratio[p] * L.v_ratio[p]);
-          for (int q = 0; q < 3 && L.switch_index < 0; ++q) {  // switches: negligible impedance
+          for (int q = 0; q < 3; ++q) {
             if (!L.phases[q]) continue;
             const double cr = kV * 2.0 * (L.rbar_ohm[p][q] / zb) / sb;
             const double cx = kV * 2.0 * (L.xbar_ohm[p][q] / zb) / sb;

@@ -121,8 +121,16 @@ SolveOutcome outcomeOfPoint(const MilpModel& model, std::vector<double> x, const
   o.rows = static_cast<int>(model.rows.size());
   o.columns = static_cast<int>(model.columns.size());
   o.integers = model.numIntegers();
-  o.best_bound = std::max(bound, o.objective);
-  o.gap = std::abs(o.best_bound - o.objective) / std::max(1e-9, std::abs(o.objective));
+  o.best_bound = bound;
+  const double past = o.objective - bound;  // the model maximizes
+  const double base = model.gapBase(o.x);
+  if (past > kBoundSlack * base) {
+    o.gap = kInf;
+    o.message = "bound " + std::to_string(bound) + " below the plan's objective " + std::to_string(o.objective) +
+                ": the bound is not valid, the plan's gap is unknown";
+  } else {
+    o.gap = std::max(0.0, -past) / base;
+  }
   return o;
 }
 
@@ -415,7 +423,8 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
     stage1_options.time_limit_s = (pickups_open ? 0.4 : 0.6) * budget;
     SolveOutcome stage1 = solveWithCbc(reduced_model.milp, stage1_options, start);
     r.log.push_back("block-level " + describe(stage1));
-    if (stage1.status != SolveStatus::Error) block_bound = stage1.best_bound;
+    // A bound CBC got wrong (the gap is unknown then) bounds nothing.
+    if (stage1.status != SolveStatus::Error) block_bound = std::isfinite(stage1.gap) ? stage1.best_bound : kInf;
     if (stage1.hasSolution() && pickups_open && stage1.status != SolveStatus::Optimal) {
       SolveOptions pass_options = base_options;
       pass_options.time_limit_s = std::max(1.0, 0.6 * budget - elapsed());
@@ -426,6 +435,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
       if (pass.hasSolution() && pass.objective > stage1.objective + 1e-9) {
         stage1.x = std::move(pass.x);
         stage1.objective = pass.objective;
+        stage1.nodes = pass.nodes;  // the plan's decisions come from this pass now
       }
     }
     if (stage1.hasSolution()) {
@@ -436,6 +446,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
       MipStart fixed = integersByName(reduced_model.milp, stage1.x, model.milp);
       std::vector<double> x = fixedIntegerSolution(model.milp, fixed);
       std::string how = "network LP check";
+      long plan_nodes = stage1.nodes;  // of the stage whose decisions the plan is
       // What the network costs decides: the full MILP sees the same decisions and could
       // only win that back (the block level's own gap is about its bound, not the network).
       auto acceptable = [&](const Violation& v, double obj) {
@@ -460,6 +471,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
         how = "network pickups";
         if (o.hasSolution() && o.objective > obj) {
           x = std::move(o.x);
+          plan_nodes = o.nodes;
           fixed = integersOf(model.milp, x);
           v = checked(x);
           obj = objectiveOf(x);
@@ -469,7 +481,7 @@ StepResult planStep(const BlackStartInput& in, const BlackStartPlan* previous) {
       if (acceptable(v, obj)) {
         SolveOutcome o = outcomeOfPoint(model.milp, x, v, pointBound(x));
         o.status = stage1.status;
-        o.nodes = stage1.nodes;
+        o.nodes = plan_nodes;
         o.used_start = stage1.used_start;
         if (o.gap <= in.options.rel_gap) o.status = SolveStatus::Optimal;
         else if (o.status == SolveStatus::Optimal) o.status = SolveStatus::Feasible;  // else TimeLimit stays

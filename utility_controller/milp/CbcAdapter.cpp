@@ -246,10 +246,22 @@ SolveOutcome solveWithCbc(const MilpModel& model, const SolveOptions& opt,
     }
     o.x = std::move(x);
     o.objective = obj;
-    // The bound is CBC's; the incumbent may improve slightly by polishing.
-    o.best_bound = model.maximize ? std::max(r.bound, obj) : std::min(r.bound, obj);
-    o.gap = std::abs(o.best_bound - obj) / std::max(1e-9, std::abs(obj));
-    o.status = (r.time_limited && o.gap > opt.rel_gap) ? SolveStatus::TimeLimit : SolveStatus::Optimal;
+    // The bound is CBC's. Polishing may lift the incumbent past it by the feasibility
+    // tolerance's worth; more than that means the bound is wrong, which is reported, not
+    // hidden behind a zero gap.
+    o.best_bound = r.bound;
+    const double past = model.maximize ? obj - r.bound : r.bound - obj;
+    const double base = model.gapBase(o.x);
+    if (past > kBoundSlack * base) {
+      o.status = SolveStatus::Feasible;
+      o.gap = kInf;
+      o.message = "CBC's bound " + std::to_string(r.bound) + " is past the returned objective " + std::to_string(obj) +
+                  ": the bound is not valid, the plan's gap is unknown";
+      break;
+    }
+    o.gap = std::max(0.0, -past) / base;
+    if (o.gap <= opt.rel_gap) o.status = SolveStatus::Optimal;
+    else o.status = r.time_limited ? SolveStatus::TimeLimit : SolveStatus::Feasible;
     break;
   }
   o.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -1,5 +1,7 @@
 #include "utility_controller/milp/MilpModel.h"
 
+#include <algorithm>
+
 #include <cmath>
 #include <unordered_set>
 
@@ -61,6 +63,13 @@ double MilpModel::objective(const std::vector<double>& x) const {
   double v = obj_offset;
   for (std::size_t j = 0; j < columns.size() && j < x.size(); ++j) v += columns[j].obj * x[j];
   return v;
+}
+
+double MilpModel::gapBase(const std::vector<double>& x) const {
+  double v = objective(x);
+  for (int j : tie_break_columns)
+    if (j >= 0 && static_cast<std::size_t>(j) < x.size()) v -= columns[static_cast<std::size_t>(j)].obj * x[static_cast<std::size_t>(j)];
+  return std::max(1e-9, std::abs(v));
 }
 
 Violation MilpModel::check(const std::vector<double>& x) const {

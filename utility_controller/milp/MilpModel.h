@@ -10,6 +10,9 @@
 namespace gei::milp {
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
+// How far (relative to the gap's base) an incumbent may pass a bound before the bound is
+// taken to be wrong: polishing lifts an incumbent by about the feasibility tolerance.
+inline constexpr double kBoundSlack = 1e-6;
 
 enum class ColumnType { Continuous, Binary, Integer };
 
@@ -58,6 +61,11 @@ class MilpModel {
   // coefficients, lb > ub, non-0/1 binary bounds, duplicate names.
   std::vector<std::string> validate() const;
   double objective(const std::vector<double>& x) const;
+  // Columns whose objective terms are tie-breaks, not the quantity optimized (a gap is
+  // relative to the objective without them).
+  std::vector<int> tie_break_columns;
+  // The denominator of a relative gap at x: |objective - tie-breaks|, at least 1e-9.
+  double gapBase(const std::vector<double>& x) const;
   // Largest violation of rows, bounds and integrality at x.
   Violation check(const std::vector<double>& x) const;
 };

@@ -187,6 +187,11 @@ TEST(house_dispatch, BadDispatchRejectedAndHouseKeepsOperating) {
   const DispatchCheck ok = GeiHouse::validateDispatch(&near_d, r);
   EXPECT_EQ(ok.verdict, DispatchCheck::Verdict::kClipped);
   EXPECT_DOUBLE_EQ(ok.ref_kw[0], r.upper_kw[0]);
+  EXPECT_NE(ok.reason.find("k=1"), std::string::npos) << ok.reason;
+  // Outside by the MILP's own tolerance only: tracked as it is, not labelled a clip.
+  std::vector<double> rounding = r.upper_kw;
+  rounding[3] += 1e-7;
+  EXPECT_EQ(GeiHouse::validateDispatch(&rounding, r).verdict, DispatchCheck::Verdict::kOk);
 
   for (const std::vector<double>* bad : {&short_d, &nan_d, &far_d}) {
     if (t != 10 * 3600) h.estimateRange(t);

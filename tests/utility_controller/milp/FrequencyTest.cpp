@@ -163,6 +163,36 @@ TEST(milp_lindist, GfmVoltageAndLineDrop) {
   }
 }
 
+// A switch line that is a real line segment (six of IEEE 123's switches) keeps its drop:
+// with S1 closed the house's bus sits below the GFM's by the line's drop; with the
+// switch modelled at negligible impedance it would not.
+TEST(milp_lindist, SwitchLineImpedanceChangesTheDrop) {
+  SmallFeeder f(2);
+  const int g = f.block("G", true, 0), d = f.block("D", true, 0);
+  const int ng = f.bus("g", g, true), nd = f.bus("d", d);
+  const int sw = f.sw("S1", SwitchKind::Esw, ng, nd, true);
+  int l = -1;
+  for (std::size_t i = 0; i < f.in.network.lines.size(); ++i)
+    if (f.in.network.lines[i].switch_index == sw) l = static_cast<int>(i);
+  ASSERT_GE(l, 0);
+  for (int p = 0; p < 3; ++p) {
+    f.in.network.lines[l].rbar_ohm[p][p] = 0.5;
+    f.in.network.lines[l].xbar_ohm[p][p] = 0.8;
+  }
+  f.gfm("BESS1", ng, 30.0).v_ref_pu = 1.0;
+  f.geiHouse("h1", nd, 9.0, 9.0).kvar_per_kw = 0.5;
+  const auto model = buildBlackStartModel(f.in);
+  const auto o = solveWithCbc(model.milp, solveOptionsFrom(f.in.options));
+  ASSERT_EQ(o.status, SolveStatus::Optimal) << describe(o);
+  const auto& ix = model.index;
+  const double zb = 4.16 * 4.16 * 1000.0 / 1000.0, sb = 1000.0 / 3.0, s = ModelIndex::kVScale;
+  const double drop = 2.0 * (0.5 / zb * 3.0 / sb + 0.8 / zb * 1.5 / sb);
+  for (int p = 0; p < 3; ++p) {
+    EXPECT_NEAR(o.x[ix.line_p_kw[l][p][0]], 3.0, 1e-6);
+    EXPECT_NEAR((o.x[ix.bus_v_pu2[ng][p][0]] - o.x[ix.bus_v_pu2[nd][p][0]]) / s, drop, 1e-9);
+  }
+}
+
 // A bus's v stays in the voltage band energized or not (a dead bus's v is seen only by
 // its switch lines' relaxed rows), so a switch line's Power_voltage big-M is the band's
 // width, 0.2 pu^2, not its top: fractional switches in the LP relaxation gain 5.5x less.
@@ -192,11 +222,14 @@ TEST(milp_lindist, SwitchLineBigMIsTheVoltageBandWidth) {
         }
   }
   EXPECT_EQ(rows, 2 * 3 * 3);  // both sides, three phases, three intervals
-  // And the optimum still closes S1 and serves the house at the GFM's voltage.
+  // And the optimum still closes S1 and serves the house at the GFM's voltage less the
+  // switch line's own drop (SmallFeeder's switch lines: 0.001 ohm; 1 kW + 0.2 kvar a phase).
   const auto o = solveWithCbc(model.milp, solveOptionsFrom(f.in.options));
   ASSERT_EQ(o.status, SolveStatus::Optimal) << describe(o);
   EXPECT_GT(o.x[model.index.sw_closed[0][2]], 0.5);
-  EXPECT_NEAR(o.x[model.index.bus_v_pu2[nd][0][2]], o.x[model.index.bus_v_pu2[ng][0][2]], 1e-7);
+  const double zb = 4.16 * 4.16 * 1000.0 / 1000.0, sb = 1000.0 / 3.0;
+  const double drop = 2.0 * (0.001 / zb) * (1.0 + 0.2) / sb;
+  EXPECT_NEAR(o.x[model.index.bus_v_pu2[ng][0][2]] - o.x[model.index.bus_v_pu2[nd][0][2]], drop * s, 1e-7);
 }
 
 // A regulator: v_to = ratio^2 v_from - drop.
