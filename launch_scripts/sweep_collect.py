@@ -87,7 +87,13 @@ def row(sweep_csv, run_dir, pen, controller, seed, rc):
         r["all_blocks_energized_at"] = max(be[b] for b in feeder) if feeder and all(be[b] for b in feeder) else ""
         r["limit_violations"] = s.get("limit_violations", "")
         r["refused_commands"] = s.get("refused_commands", "")
-        r["mpc_time_s"] = (s.get("mpc") or {}).get("median_s", "")
+        mpc = s.get("mpc") or {}
+        r["mpc_time_s"] = mpc.get("median_s", "")
+        r["mpc_max_s"] = mpc.get("max_s", "")
+        r["mpc_repairs"] = mpc.get("repairs", "")
+        r["mpc_fallbacks"] = mpc.get("fallbacks", "")
+        r["min_frequency_hz"] = s.get("min_frequency_hz", "")
+        r["max_rocof_hz_per_s"] = s.get("max_rocof_hz_per_s", "")
         r["wall_s"] = s.get("wall_s", "")
     path = pathlib.Path(sweep_csv)
     new = not path.exists()

@@ -14,7 +14,8 @@ from .rundata import clock_to_h, fnum  # noqa: E402
 # sweep.csv columns, in order (sweep.sh writes them through sweep_collect.py)
 COLUMNS = ["penetration", "controller", "seed", "status", "run_dir", "restored_load_kwh",
            "restored_load_kwh_before_tg", "net_served_kwh_before_tg", "served_demand_kwh", "served_demand_kwh_before_tg", "houses_restored", "start", "dt_s", "tg_returns_at",
-           "all_blocks_energized_at", "limit_violations", "refused_commands", "mpc_time_s", "wall_s"]
+           "all_blocks_energized_at", "limit_violations", "refused_commands", "mpc_time_s", "wall_s",
+           "mpc_max_s", "mpc_repairs", "mpc_fallbacks", "min_frequency_hz", "max_rocof_hz_per_s"]
 
 
 def read_sweep(path):
