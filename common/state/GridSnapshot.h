@@ -18,6 +18,7 @@ struct GfmReading {
   double energy_kwh = 0;
   double rocof_hz_s = 0;
   double nadir_hz = 60;
+  bool tripped = false;  // out of service (its battery reached its floor)
 };
 
 // The state of the feeder at the start of a step (GridState).

@@ -106,7 +106,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   PhysicsSummary phys_sum;
   io::CsvWriter freq_csv((options_.out_dir.empty() ? std::string("results") : options_.out_dir) + "/frequency_check.csv",
                          {"step", "time", "gfm", "island", "tg_tied", "dp_kw", "shift_step_hz", "sim_nadir_hz", "pred_nadir_hz",
-                          "sim_rocof_hz_s", "pred_rocof_hz_s", "sim_qss_hz", "pred_qss_hz"});
+                          "sim_rocof_hz_s", "pred_rocof_hz_s", "sim_qss_hz", "pred_qss_hz", "planned_dp_kw"});
   double physics_s = 0;
   double steps_wall_s = 0;  // every step from its GridState to its record (pacing excluded)
 
@@ -215,6 +215,10 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   log_->info("all participants ready after {:.2f} s ({} absent)", startup_s, absent.size());
 
   std::vector<double> f_shift(s.gfms.size(), 0.0);
+  nlohmann::json gfm_trips = nlohmann::json::array();  // {gfm, step, time out of service}
+  // The MPC's planned output per GFM this step (NaN without one): its planned step against
+  // the output GridState reported, beside the realized one in frequency_check.csv.
+  std::vector<double> planned_p_kw(s.gfms.size(), std::nan(""));
   // The plan's GFL PV set points (curtailment caps), kW; none until a plan says so.
   std::vector<double> pv_cap_kw(s.pvs.size(), std::numeric_limits<double>::infinity());
   double net_served_kwh = 0;
@@ -258,6 +262,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
       m.f_hz(60.0);
       m.nadir_hz(60.0);
       m.energy_kwh(physics.energyKwh(static_cast<int>(i)));
+      m.tripped(topology.gfmTripped(static_cast<int>(i)));
       m.soc(m.energy_kwh() / s.gfms[i].e_max_kwh);
       if (i < last.gfms.size()) {
         const auto& st = last.gfms[i];
@@ -319,9 +324,12 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
         else pickups.push_back(id);
       }
       for (const auto& r : topology.pickUp(pickups)) rec.refusals.push_back({r.subject, r.reason});
+      std::fill(planned_p_kw.begin(), planned_p_kw.end(), std::nan(""));
       for (const auto& sp : p.gfms())
-        for (size_t i = 0; i < s.gfms.size(); ++i)
+        for (size_t i = 0; i < s.gfms.size(); ++i) {
           if (s.gfms[i].name == sp.name() && std::isfinite(sp.f_shift_hz())) f_shift[i] = sp.f_shift_hz();
+          if (s.gfms[i].name == sp.name() && p.policy() == "mpc") planned_p_kw[i] = sp.p_kw();
+        }
       for (const auto& pv : p.pvs())
         for (size_t i = 0; i < s.pvs.size(); ++i)
           if (s.pvs[i].name == pv.name() && std::isfinite(pv.p_max_kw()) && pv.p_max_kw() >= 0) pv_cap_kw[i] = pv.p_max_kw();
@@ -365,6 +373,9 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
         log_->warn("step {}: refused {}: {}", k, rec.refusals[i].first, rec.refusals[i].second);
       summary.refused(static_cast<int>(rec.refusals.size() - before));
     }
+    std::vector<double> planned_dp_kw(s.gfms.size(), std::nan(""));
+    for (size_t i = 0; i < s.gfms.size(); ++i)
+      planned_dp_kw[i] = planned_p_kw[i] - (i < physics.last().gfms.size() ? physics.last().gfms[i].p_kw : 0.0);
     const auto& ph = physics.advance(topology, meter, pv_kw, f_shift, s.dt_s);
     physics_s += duration<double>(steady_clock::now() - t_phys).count();
     if (!ph.ac_converged) log_->error("step {}: {}", k, ph.ac_message);
@@ -372,9 +383,11 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     for (const auto& gp : ph.gfms)
       if (gp.over_rating) log_->warn("step {}: {}", k, gp.rating_reason);
     phys_sum.add(k, t_k, ph);
-    for (const auto& gp : ph.gfms) {
+    for (size_t i = 0; i < ph.gfms.size(); ++i) {
+      const auto& gp = ph.gfms[i];
       freq_csv << k << formatClock(t_k) << gp.name << gp.island << gp.tg_tied << gp.dp_kw << gp.shift_step_hz << gp.sim_nadir_hz
-               << gp.pred_nadir_hz << gp.sim_rocof_hz_s << gp.pred_rocof_hz_s << gp.sim_qss_hz << gp.pred_qss_hz;
+               << gp.pred_nadir_hz << gp.sim_rocof_hz_s << gp.pred_rocof_hz_s << gp.sim_qss_hz << gp.pred_qss_hz
+               << planned_dp_kw[i];
       freq_csv.endRow();
     }
     freq_csv.flush();
@@ -392,6 +405,16 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     for (size_t b = 0; b < blocks.size(); ++b) blocks[b] = topology.blockEnergized(static_cast<int>(b));
     for (size_t i = 0; i < switches.size(); ++i) switches[i] = topology.switchClosed(static_cast<int>(i));
     summary.step(k, blocks, switches, topology.tgConnected(), static_cast<int>(served.size()), served_kwh);
+    // A GFM whose battery reached its floor trips at the end of the interval: its island
+    // goes dark from the next step unless another source feeds it.
+    for (int gi = 0; gi < static_cast<int>(s.gfms.size()); ++gi) {
+      const double floor_kwh = s.gfms[gi].soc_min * s.gfms[gi].e_max_kwh;
+      if (topology.gfmTripped(gi) || physics.energyKwh(gi) > floor_kwh + 1e-9) continue;
+      topology.tripGfm(gi);
+      log_->warn("step {} {}: GFM {} tripped: its battery is at {:.3f} kWh, its floor {:.3f} kWh (soc_min {})", k,
+                 formatClock(t_k), s.gfms[gi].name, physics.energyKwh(gi), floor_kwh, s.gfms[gi].soc_min);
+      gfm_trips.push_back({{"gfm", s.gfms[gi].name}, {"step", k}, {"time", formatClock(t_k + s.dt_s)}});
+    }
 
     // The recorder waits (briefly) for the ranges and dispatches of this step, which
     // travel between the other nodes, so that the files do not depend on timing.
@@ -421,6 +444,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   }
   publishClock(s.steps(), 0);
   summary.extra()["controller"] = policy;
+  summary.extra()["gfm_trips"] = gfm_trips;
   if (policy == "mpc" && !plan_solve_s.empty()) {
     // Solver wall time is not reproducible run to run; it sits with the MPC's figures.
     auto sorted = plan_solve_s;

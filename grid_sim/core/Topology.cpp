@@ -7,7 +7,7 @@ namespace gei::gridsim {
 using scenario::SwitchType;
 
 Topology::Topology(const scenario::Scenario& s)
-    : s_(s), closed_(s.switches.size(), false), island_(s.blocks.size(), -1) {
+    : s_(s), closed_(s.switches.size(), false), island_(s.blocks.size(), -1), tripped_(s.gfms.size(), false) {
   recompute();
 }
 
@@ -16,9 +16,15 @@ void Topology::setTgAvailable(bool available) {
   recompute();
 }
 
+void Topology::tripGfm(int g) {
+  if (g < 0 || g >= static_cast<int>(tripped_.size())) return;
+  tripped_[g] = true;
+  recompute();
+}
+
 bool Topology::isSourceBlock(int b) const {
-  for (const auto& g : s_.gfms)
-    if (g.block == b) return true;
+  for (std::size_t g = 0; g < s_.gfms.size(); ++g)
+    if (s_.gfms[g].block == b && !tripped_[g]) return true;
   return tg_available_ && b == s_.tg.block;
 }
 
@@ -123,6 +129,11 @@ void Topology::recompute() {
     }
     if (label[r] < 0) label[r] = next++;
     island_[b] = label[r];
+  }
+  // A house in a dead block is no longer served (only a trip takes a block down).
+  for (auto it = served_.begin(); it != served_.end();) {
+    const auto* h = s_.house(*it);
+    it = h != nullptr && island_[h->block] < 0 ? served_.erase(it) : std::next(it);
   }
 }
 

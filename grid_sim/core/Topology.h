@@ -28,6 +28,11 @@ class Topology {
   using SyncCheck = std::function<std::string(int switch_index)>;
 
   void setTgAvailable(bool available);
+  // GFM g leaves service for good (its battery reached its floor): its block is a source
+  // no more, so its island goes dark unless another source feeds it, and the houses of
+  // every dead block are unserved.
+  void tripGfm(int g);
+  bool gfmTripped(int g) const { return tripped_[g]; }
   // Applies close commands in the given order through the interlocks; returns refusals.
   std::vector<Refusal> closeSwitches(const std::vector<std::string>& names,
                                      const SyncCheck& sync_check = {});
@@ -57,6 +62,7 @@ class Topology {
   std::vector<bool> closed_;
   std::vector<int> island_;
   std::set<int> served_;
+  std::vector<bool> tripped_;  // per GFM
   bool tg_available_ = false;
 };
 

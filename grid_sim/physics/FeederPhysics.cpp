@@ -208,7 +208,8 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
     bool sim_ok = false;
   };
   std::map<int, IslandRun> runs;
-  for (int g = 0; g < n_gfm; ++g) runs[topo.islandOfGfm(g)].members.push_back(g);
+  for (int g = 0; g < n_gfm; ++g)
+    if (topo.islandOfGfm(g) >= 0) runs[topo.islandOfGfm(g)].members.push_back(g);  // a tripped GFM is out
   for (auto& [isl, run] : runs) {
     run.island = isl;
     run.tg = tg_connected && isl == tg_island;

@@ -56,7 +56,8 @@ state::GridSnapshot toSnapshot(const scenario::Scenario& s, const GridState& g) 
   for (const auto& m : g.gfms())
     for (size_t i = 0; i < s.gfms.size(); ++i)
       if (s.gfms[i].name == m.name())
-        out.gfms[i] = {m.name(), m.p_kw(), m.q_kvar(), m.f_hz(), m.soc(), m.energy_kwh(), m.rocof_hz_s(), m.nadir_hz()};
+        out.gfms[i] = {m.name(), m.p_kw(),        m.q_kvar(),   m.f_hz(),    m.soc(),
+                       m.energy_kwh(), m.rocof_hz_s(), m.nadir_hz(), m.tripped()};
   out.served_houses.assign(g.served_houses().begin(), g.served_houses().end());
   return out;
 }

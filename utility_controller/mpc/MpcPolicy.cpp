@@ -110,6 +110,7 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
   };
   for (size_t g = 0; g < s_.gfms.size(); ++g) {
     const auto& spec = s_.gfms[g];
+    if (g < grid.gfms.size() && grid.gfms[g].tripped) continue;  // out of service: no source
     milp::Gfm m;
     m.name = spec.name;
     m.bus = busIndex(spec.bus);
@@ -220,8 +221,11 @@ state::PlanDecision MpcPolicy::plan(const state::GridSnapshot& grid, const std::
     for (const auto& [sw, closed] : first.switch_closed)
       if (sw == name && closed && !grid.switch_closed[i]) d.close_switches.push_back(s_.switches[i].name);
   }
-  for (const auto& g : first.gfms) d.gfms.push_back({g.name, 1.0, g.shift_hz, g.p_kw});
-  for (size_t g = 0; g < d.gfms.size() && g < s_.gfms.size(); ++g) d.gfms[g].v_ref_pu = s_.gfms[g].v_ref_pu;
+  for (const auto& g : first.gfms) {
+    d.gfms.push_back({g.name, 1.0, g.shift_hz, g.p_kw});
+    for (const auto& spec : s_.gfms)
+      if (spec.name == g.name) d.gfms.back().v_ref_pu = spec.v_ref_pu;
+  }
   for (const auto& [name, kw] : first.pv_kw) d.pv_max_kw[name] = kw;
   for (const auto& h : first.houses) {
     if (!h.picked_up) continue;

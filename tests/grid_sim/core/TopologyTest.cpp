@@ -92,3 +92,31 @@ TEST(gridsim_Topology, SyncCheckCanRefuseAnSswBetweenIslands) {
   EXPECT_EQ(t.island(block("B1")), t.island(block("B6")));
   EXPECT_EQ(t.island(block("G1")), t.island(block("G2")));
 }
+
+// A GFM whose battery reaches its floor trips: its island goes dark, its houses are
+// unserved; the other GFM's island is untouched.
+TEST(gridsim_Topology, ATrippedGfmBlacksOutItsIslandAndItsHouses) {
+  Topology t(scenario());
+  ASSERT_TRUE(t.closeSwitches({"S5", "S13"}).empty());  // G1-B4, G2-B11
+  int in_b4 = -1, in_b11 = -1;
+  for (const auto& h : scenario().houses) {
+    if (h.block == block("B4") && in_b4 < 0) in_b4 = h.id;
+    if (h.block == block("B11") && in_b11 < 0) in_b11 = h.id;
+  }
+  ASSERT_GE(in_b4, 0);
+  ASSERT_GE(in_b11, 0);
+  EXPECT_TRUE(t.pickUp({in_b4, in_b11}).empty());
+  int g1 = -1;
+  for (size_t g = 0; g < scenario().gfms.size(); ++g)
+    if (scenario().gfms[g].block == block("G1")) g1 = static_cast<int>(g);
+  ASSERT_GE(g1, 0);
+  t.tripGfm(g1);
+  EXPECT_TRUE(t.gfmTripped(g1));
+  EXPECT_FALSE(t.blockEnergized(block("G1")));
+  EXPECT_FALSE(t.blockEnergized(block("B4")));
+  EXPECT_FALSE(t.houseServed(in_b4));
+  EXPECT_TRUE(t.blockEnergized(block("B11")));
+  EXPECT_TRUE(t.houseServed(in_b11));
+  // Its houses cannot be picked up again while the island is dark.
+  EXPECT_EQ(t.pickUp({in_b4}).size(), 1u);
+}
