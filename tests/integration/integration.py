@@ -195,6 +195,30 @@ def test_mpc_repair():
     print(f"PASS mpc_repair ({mpc['repairs']} repairs, {mpc.get('fallbacks', 0)} fallbacks, no violation)")
 
 
+def test_gfm_trip():
+    """A GFM whose battery reaches its floor trips: BESS1 starts 0.005 kWh above its floor,
+    so whatever it supplies takes it there. Its island goes dark from the next step, its
+    houses are unserved then, the trip is in the summary, and the run finishes."""
+    bess1 = '  - name: BESS1\n    bus: "51r"\n    s_rated_kva: 24.5      # paper, Table I\n' \
+            '    e_max_kwh: 100         # 4-hour battery at rated power (paper leaves it open)\n'
+    scenario = variant([(bess1 + "    soc_initial: 0.9\n", bess1 + "    soc_initial: 0.10005\n")],
+                       "gfm_trip")
+    out = run(scenario, 135)
+    s = json.loads((out / "summary.json").read_text())
+    trips = s.get("gfm_trips") or []
+    check([t["gfm"] for t in trips] == ["BESS1"], f"expected BESS1 to trip once, got {trips}")
+    k = trips[0]["step"]
+    g1 = [r for r in rows(out, "blocks.csv") if r["block"] == "G1"]
+    check(g1 and all(r["energized"] == "0" for r in g1 if int(r["step"]) > k),
+          "G1 still energized after BESS1 tripped")
+    # The next step, its houses are dark (later the greedy may feed B4 from BESS2's island).
+    after = [r for r in rows(out, "houses.csv") if int(r["step"]) == k + 1 and r["house"] in ("38", "50")]
+    check(len(after) == 2 and all(r["served"] == "0" for r in after), "a house of BESS1's island was served after the trip")
+    gfm = [r for r in rows(out, "gfm.csv") if r["gfm"] == "BESS2"]
+    check(all(float(r["f_hz"]) > 59.0 for r in gfm), "BESS2's island lost its frequency")
+    print(f"PASS gfm_trip (BESS1 tripped at step {k}; its island dark after, BESS2 untouched)")
+
+
 def test_bad_scenario_exit_code():
     """A malformed or inconsistent scenario: exit code 2 and a message naming file and field."""
     bad = variant([("horizon: 12", "horizon: 99")], "bad")
@@ -214,7 +238,7 @@ def test_bad_scenario_exit_code():
     print("PASS bad scenario exit code")
 
 
-TESTS = {f.__name__[5:]: f for f in (test_lockstep_sequence, test_deterministic, test_house_never_starts, test_mpc_repair,
+TESTS = {f.__name__[5:]: f for f in (test_lockstep_sequence, test_deterministic, test_house_never_starts, test_mpc_repair, test_gfm_trip,
                                      test_house_dies_mid_run, test_bad_scenario_exit_code)}
 
 if __name__ == "__main__":

@@ -119,7 +119,11 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     // The measured energy once grid_sim has reported one (0 is empty, not unknown).
     m.e_now_kwh = g < grid.gfms.size() ? std::clamp(grid.gfms[g].energy_kwh, 0.0, spec.e_max_kwh)
                                        : spec.soc_initial * spec.e_max_kwh;
-    m.e_min_kwh = spec.soc_min * spec.e_max_kwh;
+    // The battery trips at soc_min (grid_sim); the plan keeps a reserve above it of one
+    // interval at the capacity margin's share of the rating, against what the realized
+    // output differs from the planned one (losses, house tracking).
+    const double reserve_kwh = s_.mpc.capacity_margin * spec.s_rated_kva * static_cast<double>(s_.dt_s) / 3600.0;
+    m.e_min_kwh = std::min(spec.e_max_kwh, spec.soc_min * spec.e_max_kwh + reserve_kwh);
     m.governor_tau_s = spec.governor_tau_s;
     m.h_s = spec.inertia_h_s;
     m.damping_pu = spec.damping_pu;
