@@ -1,7 +1,12 @@
 #include "utility_controller/greedy/GreedyPolicy.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <set>
+
+#include "common/dynamics/VsgAlgebra.h"
+#include "common/dynamics/VsgResponse.h"
 
 namespace gei::greedy {
 
@@ -17,41 +22,86 @@ std::vector<double> baselineDispatch(const state::FlexRange& r) {
   return p;
 }
 
-// Net kW a block's houses would draw in interval 1 at the baseline's dispatch.
-double blockHouseLoadKw(const scenario::Scenario& s, int b, const std::map<int, state::FlexRange>& ranges) {
-  double kw = 0;
+// Per-phase kW a block's houses would draw in interval 1 at the baseline's dispatch.
+std::array<double, 3> blockPhaseKw(const scenario::Scenario& s, int b, const std::map<int, state::FlexRange>& ranges) {
+  std::array<double, 3> kw{};
   for (const auto& h : s.houses) {
-    if (h.block != b) continue;
+    if (h.block != b || h.phases.empty()) continue;
     auto it = ranges.find(h.id);
-    if (it != ranges.end() && !it->second.lower_kw.empty()) kw += baselineDispatch(it->second)[0];
+    if (it == ranges.end() || it->second.lower_kw.empty()) continue;
+    const double p = baselineDispatch(it->second)[0] / static_cast<double>(h.phases.size());
+    for (int ph : h.phases) kw[static_cast<std::size_t>(ph - 1)] += p;
   }
   return kw;
+}
+
+dynamics::VsgParams vsgOf(const scenario::GfmSpec& g) {
+  return {g.s_rated_kva, g.inertia_h_s, g.damping_pu, g.droop_pu, g.governor_tau_s};
+}
+
+// What an island would do in interval 1 with this load, by the MPC's algebra
+// (VsgResponse.h) within the MPC's margins: each GFM phase within its share of the rating,
+// and, off the TG, the step from the GFMs' present output within the RoCoF, nadir and band
+// limits and the settled frequency within the QSS limit. Empty when safe, else why not.
+std::string islandProblem(const scenario::Scenario& s, const state::GridSnapshot& grid, const std::vector<int>& gfms,
+                          bool tg, const std::array<double, 3>& phase_kw, double pv_kw) {
+  const double cap_keep = 1.0 - s.mpc.capacity_margin, f_keep = 1.0 - s.mpc.frequency_margin;
+  double phase_cap = tg ? s.tg.s_rated_kva / 3.0 : 0.0;
+  for (int g : gfms) phase_cap += s.gfms[static_cast<std::size_t>(g)].s_rated_kva / 3.0;
+  for (double p : phase_kw)
+    if (p > cap_keep * phase_cap) return "a phase over its share of the rating";
+  if (tg || gfms.empty()) return {};
+  std::vector<dynamics::GfmUnit> units;
+  double now_kw = 0, f_now = dynamics::kNominalFrequencyHz;
+  for (int g : gfms) {
+    const auto gi = static_cast<std::size_t>(g);
+    units.push_back({s.gfms[gi].name, vsgOf(s.gfms[gi]), 0.0, 0.0});
+    if (gi < grid.gfms.size()) now_kw += grid.gfms[gi].p_kw, f_now = grid.gfms[gi].f_hz;
+  }
+  const auto eq = dynamics::equivalentVsg(units).params;
+  const double net_kw = std::max(0.0, phase_kw[0] + phase_kw[1] + phase_kw[2] - pv_kw);  // PVs curtailed to the load
+  const dynamics::VsgResponse r(eq, net_kw - now_kw, 0.0);
+  const auto& lim = s.limits;
+  const double nom = dynamics::kNominalFrequencyHz;
+  if (std::abs(r.peakRateHzPerS()) > f_keep * lim.rocof_hz_per_s) return "RoCoF";
+  if (std::max(-r.lowestHz(), r.highestHz()) > f_keep * lim.nadir_max_deviation_hz) return "nadir";
+  if (f_now + r.lowestHz() < nom - f_keep * (nom - lim.frequency_min_hz) ||
+      f_now + r.highestHz() > nom + f_keep * (lim.frequency_max_hz - nom))
+    return "frequency band";
+  if (std::abs(dynamics::qssDeviationHz(net_kw, eq)) > f_keep * lim.qss_max_deviation_hz) return "QSS";
+  return {};
 }
 
 }  // namespace
 
 state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSnapshot& grid,
-                               const std::map<int, state::FlexRange>& ranges,
-                               const PvForecast& pv, const GreedyOptions& options) {
+                               const std::map<int, state::FlexRange>& ranges, const PvForecast& pv) {
   state::PlanDecision plan;
   const int nb = static_cast<int>(s.blocks.size());
   std::vector<bool> energized = grid.block_energized;
   std::vector<int> island = grid.block_island;
 
-  // Capacity and present load per island.
-  std::map<int, double> capacity_kw, load_kw;
+  // Each island's GFMs, per-phase house load and available PV at the start of the step.
+  std::map<int, std::vector<int>> island_gfms;
   for (size_t g = 0; g < s.gfms.size(); ++g) {
     const int isl = island[s.gfms[g].block];
-    if (isl >= 0) capacity_kw[isl] += s.gfms[g].s_rated_kva * options.capacity_margin;
+    if (isl >= 0 && !(g < grid.gfms.size() && grid.gfms[g].tripped)) island_gfms[isl].push_back(static_cast<int>(g));
   }
-  if (grid.tg_connected && island[s.tg.block] >= 0)
-    capacity_kw[island[s.tg.block]] += s.tg.s_rated_kva * options.capacity_margin;
-  // PVs are curtailed to the houses' load (below), so they only relieve the GFMs.
+  const int tg_island = grid.tg_connected ? island[s.tg.block] : -1;
+  std::map<int, std::array<double, 3>> phase_kw;
+  std::map<int, double> pv_kw;
+  auto addBlock = [&](int b, int isl) {
+    const auto kw = blockPhaseKw(s, b, ranges);
+    for (int p = 0; p < 3; ++p) phase_kw[isl][static_cast<std::size_t>(p)] += kw[static_cast<std::size_t>(p)];
+    for (size_t i = 0; i < s.pvs.size(); ++i)
+      if (s.pvs[i].block == b && !pv[i].empty()) pv_kw[isl] += std::max(0.0, pv[i][0]);
+  };
   for (int b = 0; b < nb; ++b)
-    if (energized[b]) load_kw[island[b]] += std::max(0.0, blockHouseLoadKw(s, b, ranges));
+    if (energized[b]) addBlock(b, island[b]);
 
   // Expand each island by ESWs from blocks energized at the start of the step
-  // (ESW_1 looks at the previous step's states), in switch order.
+  // (ESW_1 looks at the previous step's states), in switch order, each only while the
+  // island stays safe with the block's houses (islandProblem).
   const std::vector<bool> energized_at_start = energized;
   for (size_t i = 0; i < s.switches.size(); ++i) {
     const auto& w = s.switches[i];
@@ -61,9 +111,13 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
     if (energized_at_start[w.block_b] && !energized[w.block_a]) from = w.block_b, to = w.block_a;
     if (from < 0 || to == s.tg.block) continue;
     const int isl = island[from];
-    const double extra = std::max(0.0, blockHouseLoadKw(s, to, ranges));
-    if (load_kw[isl] + extra > capacity_kw[isl]) continue;
-    load_kw[isl] += extra;
+    const auto saved_phase = phase_kw[isl];
+    const double saved_pv = pv_kw[isl];
+    addBlock(to, isl);
+    if (!islandProblem(s, grid, island_gfms[isl], isl == tg_island, phase_kw[isl], pv_kw[isl]).empty()) {
+      phase_kw[isl] = saved_phase, pv_kw[isl] = saved_pv;  // the block waits
+      continue;
+    }
     energized[to] = true;
     island[to] = isl;
     plan.close_switches.push_back(w.name);
@@ -107,6 +161,23 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
     for (size_t g = 0; g < s.gfms.size(); ++g) target_hz = std::max(target_hz, droopHz(g));
     if (joining_tg) target_hz = 60.0;
     for (size_t g = 0; g < s.gfms.size(); ++g) plan.gfms[g].f_shift_hz = target_hz - droopHz(g);
+    // A reference step moves the frequency too (VsgResponse.h): a shift that would break
+    // the RoCoF or nadir limit waits, and so does the merge.
+    const double f_keep = 1.0 - s.mpc.frequency_margin;
+    bool safe = true;
+    for (size_t g = 0; g < s.gfms.size(); ++g) {
+      const dynamics::VsgResponse r(vsgOf(s.gfms[g]), 0.0, plan.gfms[g].f_shift_hz);
+      safe = safe && std::abs(r.peakRateHzPerS()) <= f_keep * s.limits.rocof_hz_per_s &&
+             std::max(-r.lowestHz(), r.highestHz()) <= f_keep * s.limits.nadir_max_deviation_hz;
+    }
+    if (!safe) {
+      for (auto& gp : plan.gfms) gp.f_shift_hz = 0.0;
+      std::erase_if(plan.close_switches, [&](const std::string& name) {
+        for (const auto& w : s.switches)
+          if (w.name == name) return w.type == SwitchType::kSsw;
+        return false;
+      });
+    }
   }
 
   // Serve every house in an energized block at the baseline dispatch (a passive house's

@@ -1,12 +1,17 @@
 #pragma once
-// The greedy baseline the MPC must beat. From the GFM blocks outward, it closes the ESW
-// to the next unenergized neighbouring block while the island's forecast net load stays
-// within its sources' capacity; it merges islands through an SSW once both sides are
-// energized, and resynchronizes with the TG once it is back. Every house in an energized
-// block is served: a passive house at its forecast, a GEI house at the point of its
-// range nearest to zero net power; PVs are curtailed to the houses' load so that the
-// GFMs never absorb a surplus. It knows nothing of frequency dynamics: it shifts each
-// GFM's frequency reference only to bring islands together before an SSW closes.
+// The greedy baseline the MPC must beat, a safe heuristic a utility could use. From the
+// GFM blocks outward, it closes the ESW to the next unenergized neighbouring block when
+// the island stays safe with the block's houses: each GFM phase within its share of the
+// rating and, off the TG, the load step's RoCoF, nadir, band and settled frequency within
+// the limits, by the MPC's algebra (common/dynamics/VsgResponse.h) and margins
+// (mpc.frequency_margin, mpc.capacity_margin); a block that would break one waits. It
+// merges islands through an SSW once both sides are energized (shifting each GFM's
+// frequency reference to bring them together, unless that shift itself would break the
+// RoCoF or nadir limit), and resynchronizes with the TG once it is back. Every house in an
+// energized block is served: a passive house at its forecast, a GEI house at the point of
+// its range nearest to zero net power; PVs are curtailed to the houses' load so that the
+// GFMs never absorb a surplus. What it cannot decide (the served houses' own changes from
+// one step to the next) it does not check.
 #include <map>
 #include <vector>
 
@@ -15,9 +20,6 @@
 
 namespace gei::greedy {
 
-struct GreedyOptions {
-  double capacity_margin = 0.9;  // use at most this share of the sources' capacity
-};
 
 // Forecast available power of the scenario's PVs (by scenario PV index) for intervals
 // 1..N; computed by the caller from its irradiance forecast.
@@ -25,6 +27,6 @@ using PvForecast = std::vector<std::vector<double>>;
 
 state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSnapshot& grid,
                                const std::map<int, state::FlexRange>& ranges,
-                               const PvForecast& pv_forecast_kw, const GreedyOptions& options = {});
+                               const PvForecast& pv_forecast_kw);
 
 }  // namespace gei::greedy

@@ -36,14 +36,27 @@ struct Fixture {
 
 TEST(greedy_Policy, FirstStepClosesTheEswsNextToTheGfms) {
   Fixture f;
-  f.houseLoad(0.5);  // B4 has 16 houses: 8 kW, within 0.9 x 24.5 kVA
+  f.houseLoad(0.2);  // B4 has 16 houses: a 3.2 kW step, 0.8 Hz/s on 24.5 kVA (limit 1.5 with the margin)
   const auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
   EXPECT_TRUE(f.closes(p, "S5"));
   EXPECT_TRUE(f.closes(p, "S13"));
   EXPECT_EQ(p.close_switches.size(), 2u);
   // Houses of B4 are served at their lower bound.
   ASSERT_TRUE(p.dispatch_kw.count(38));
-  EXPECT_DOUBLE_EQ(p.dispatch_kw.at(38)[0], 0.5);
+  EXPECT_DOUBLE_EQ(p.dispatch_kw.at(38)[0], 0.2);
+}
+
+// The safe baseline: B4's 8 kW fit in BESS1's rating but its RoCoF (60 x 8 / (2 x 5 x
+// 24.5) = 1.96 Hz/s) breaks the 1.5 Hz/s the MPC's margin allows: the block waits. A
+// source of twice the inertia takes it.
+TEST(greedy_Policy, ABlockWhoseStepBreaksTheRocofWaits) {
+  Fixture f;
+  f.houseLoad(0.5);
+  auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
+  EXPECT_FALSE(f.closes(p, "S5"));
+  for (auto& g : f.s.gfms) g.inertia_h_s *= 2.0;
+  p = planGreedy(f.s, f.grid, f.ranges, f.pv);
+  EXPECT_TRUE(f.closes(p, "S5"));
 }
 
 TEST(greedy_Policy, ABlockBeyondCapacityWaits) {
