@@ -22,16 +22,13 @@ std::vector<double> baselineDispatch(const state::FlexRange& r) {
   return p;
 }
 
-// Per-phase kW a block's houses would draw in interval 1 at the baseline's dispatch.
-std::array<double, 3> blockPhaseKw(const scenario::Scenario& s, int b, const std::map<int, state::FlexRange>& ranges) {
+// Per-phase kW a house would draw in interval 1 at the baseline's dispatch.
+std::array<double, 3> housePhaseKw(const scenario::HouseSpec& h, const std::map<int, state::FlexRange>& ranges) {
   std::array<double, 3> kw{};
-  for (const auto& h : s.houses) {
-    if (h.block != b || h.phases.empty()) continue;
-    auto it = ranges.find(h.id);
-    if (it == ranges.end() || it->second.lower_kw.empty()) continue;
-    const double p = baselineDispatch(it->second)[0] / static_cast<double>(h.phases.size());
-    for (int ph : h.phases) kw[static_cast<std::size_t>(ph - 1)] += p;
-  }
+  auto it = ranges.find(h.id);
+  if (h.phases.empty() || it == ranges.end() || it->second.lower_kw.empty()) return kw;
+  const double p = baselineDispatch(it->second)[0] / static_cast<double>(h.phases.size());
+  for (int ph : h.phases) kw[static_cast<std::size_t>(ph - 1)] += p;
   return kw;
 }
 
@@ -90,18 +87,26 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
   const int tg_island = grid.tg_connected ? island[s.tg.block] : -1;
   std::map<int, std::array<double, 3>> phase_kw;
   std::map<int, double> pv_kw;
-  auto addBlock = [&](int b, int isl) {
-    const auto kw = blockPhaseKw(s, b, ranges);
-    for (int p = 0; p < 3; ++p) phase_kw[isl][static_cast<std::size_t>(p)] += kw[static_cast<std::size_t>(p)];
+  auto addPv = [&](int b, int isl) {
     for (size_t i = 0; i < s.pvs.size(); ++i)
       if (s.pvs[i].block == b && !pv[i].empty()) pv_kw[isl] += std::max(0.0, pv[i][0]);
   };
+  auto addHouse = [&](const scenario::HouseSpec& h, double sign) {
+    const auto kw = housePhaseKw(h, ranges);
+    for (int p = 0; p < 3; ++p) phase_kw[island[h.block]][static_cast<std::size_t>(p)] += sign * kw[static_cast<std::size_t>(p)];
+  };
+  auto safe = [&](int isl) { return islandProblem(s, grid, island_gfms[isl], isl == tg_island, phase_kw[isl], pv_kw[isl]).empty(); };
   for (int b = 0; b < nb; ++b)
-    if (energized[b]) addBlock(b, island[b]);
+    if (energized[b]) addPv(b, island[b]);
+  // The houses served now stay served (in blocks still energized).
+  std::set<int> served;
+  for (int id : grid.served_houses)
+    if (const auto* h = s.house(id); h != nullptr && energized[h->block]) served.insert(id), addHouse(*h, 1.0);
 
   // Expand each island by ESWs from blocks energized at the start of the step
-  // (ESW_1 looks at the previous step's states), in switch order, each only while the
-  // island stays safe with the block's houses (islandProblem).
+  // (ESW_1 looks at the previous step's states), in switch order. A block comes in
+  // without its houses (its PVs curtailed to the load add nothing the GFMs must absorb);
+  // the houses follow one by one below.
   const std::vector<bool> energized_at_start = energized;
   for (size_t i = 0; i < s.switches.size(); ++i) {
     const auto& w = s.switches[i];
@@ -111,16 +116,20 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
     if (energized_at_start[w.block_b] && !energized[w.block_a]) from = w.block_b, to = w.block_a;
     if (from < 0 || to == s.tg.block) continue;
     const int isl = island[from];
-    const auto saved_phase = phase_kw[isl];
-    const double saved_pv = pv_kw[isl];
-    addBlock(to, isl);
-    if (!islandProblem(s, grid, island_gfms[isl], isl == tg_island, phase_kw[isl], pv_kw[isl]).empty()) {
-      phase_kw[isl] = saved_phase, pv_kw[isl] = saved_pv;  // the block waits
-      continue;
-    }
+    if (!safe(isl)) continue;
+    addPv(to, isl);
     energized[to] = true;
     island[to] = isl;
     plan.close_switches.push_back(w.name);
+  }
+
+  // Houses of energized blocks are picked up in id order while their island stays safe
+  // (islandProblem): a house that would break a limit waits for a later step.
+  for (const auto& h : s.houses) {
+    if (!energized[h.block] || served.count(h.id)) continue;
+    addHouse(h, 1.0);
+    if (safe(island[h.block])) served.insert(h.id);
+    else addHouse(h, -1.0);
   }
 
   // Merge islands through SSWs whose two sides were energized at the start of the step
@@ -164,13 +173,13 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
     // A reference step moves the frequency too (VsgResponse.h): a shift that would break
     // the RoCoF or nadir limit waits, and so does the merge.
     const double f_keep = 1.0 - s.mpc.frequency_margin;
-    bool safe = true;
+    bool shifts_safe = true;
     for (size_t g = 0; g < s.gfms.size(); ++g) {
       const dynamics::VsgResponse r(vsgOf(s.gfms[g]), 0.0, plan.gfms[g].f_shift_hz);
-      safe = safe && std::abs(r.peakRateHzPerS()) <= f_keep * s.limits.rocof_hz_per_s &&
+      shifts_safe = shifts_safe && std::abs(r.peakRateHzPerS()) <= f_keep * s.limits.rocof_hz_per_s &&
              std::max(-r.lowestHz(), r.highestHz()) <= f_keep * s.limits.nadir_max_deviation_hz;
     }
-    if (!safe) {
+    if (!shifts_safe) {
       for (auto& gp : plan.gfms) gp.f_shift_hz = 0.0;
       std::erase_if(plan.close_switches, [&](const std::string& name) {
         for (const auto& w : s.switches)
@@ -180,11 +189,10 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
     }
   }
 
-  // Serve every house in an energized block at the baseline dispatch (a passive house's
-  // range is its forecast).
+  // Every served house at the baseline dispatch (a passive house's range is its forecast).
   std::map<int, double> island_house_kw;
   for (const auto& h : s.houses) {
-    if (!energized[h.block]) continue;
+    if (!served.count(h.id)) continue;
     plan.served_houses.push_back(h.id);
     auto it = ranges.find(h.id);
     if (it == ranges.end()) continue;

@@ -1,15 +1,16 @@
 #pragma once
 // The greedy baseline the MPC must beat, a safe heuristic a utility could use. From the
-// GFM blocks outward, it closes the ESW to the next unenergized neighbouring block when
-// the island stays safe with the block's houses: each GFM phase within its share of the
-// rating and, off the TG, the load step's RoCoF, nadir, band and settled frequency within
-// the limits, by the MPC's algebra (common/dynamics/VsgResponse.h) and margins
-// (mpc.frequency_margin, mpc.capacity_margin); a block that would break one waits. It
+// GFM blocks outward, it closes the ESW to the next unenergized neighbouring block, the
+// block coming in without its houses; then it connects houses of energized blocks one by
+// one, in id order, while the island stays safe: each GFM phase within its share of the
+// rating and, off the TG, the step's RoCoF, nadir, band and settled frequency within the
+// limits, by the MPC's algebra (common/dynamics/VsgResponse.h) and margins
+// (mpc.frequency_margin, mpc.capacity_margin); a house that would break one waits. It
 // merges islands through an SSW once both sides are energized (shifting each GFM's
 // frequency reference to bring them together, unless that shift itself would break the
-// RoCoF or nadir limit), and resynchronizes with the TG once it is back. Every house in an
-// energized block is served: a passive house at its forecast, a GEI house at the point of
-// its range nearest to zero net power; PVs are curtailed to the houses' load so that the
+// RoCoF or nadir limit), and resynchronizes with the TG once it is back. A served house
+// stays served: a passive house at its forecast, a GEI house at the point of its range
+// nearest to zero net power; PVs are curtailed to the houses' load so that the
 // GFMs never absorb a surplus. What it cannot decide (the served houses' own changes from
 // one step to the next) it does not check.
 #include <map>

@@ -32,40 +32,63 @@ struct Fixture {
     return std::find(p.close_switches.begin(), p.close_switches.end(), sw) != p.close_switches.end();
   }
 };
+// Houses of `block` the plan serves.
+int servedIn(const Fixture& f, const gei::state::PlanDecision& p, const std::string& block) {
+  int n = 0;
+  for (int id : p.served_houses)
+    if (f.s.house(id)->block == f.s.blockIndex(block)) ++n;
+  return n;
+}
+size_t switchNamed(const Fixture& f, const std::string& name) {
+  for (size_t i = 0; i < f.s.switches.size(); ++i)
+    if (f.s.switches[i].name == name) return i;
+  return f.s.switches.size();
+}
 }  // namespace
 
 TEST(greedy_Policy, FirstStepClosesTheEswsNextToTheGfms) {
   Fixture f;
-  f.houseLoad(0.2);  // B4 has 16 houses: a 3.2 kW step, 0.8 Hz/s on 24.5 kVA (limit 1.5 with the margin)
+  f.houseLoad(0.2);  // B4 has 14 houses: a 2.8 kW step, 0.7 Hz/s on 24.5 kVA (limit 1.5 with the margin)
   const auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
   EXPECT_TRUE(f.closes(p, "S5"));
   EXPECT_TRUE(f.closes(p, "S13"));
   EXPECT_EQ(p.close_switches.size(), 2u);
+  EXPECT_EQ(servedIn(f, p, "B4"), 14);
   // Houses of B4 are served at their lower bound.
   ASSERT_TRUE(p.dispatch_kw.count(38));
   EXPECT_DOUBLE_EQ(p.dispatch_kw.at(38)[0], 0.2);
 }
 
-// The safe baseline: B4's 8 kW fit in BESS1's rating but its RoCoF (60 x 8 / (2 x 5 x
-// 24.5) = 1.96 Hz/s) breaks the 1.5 Hz/s the MPC's margin allows: the block waits. A
-// source of twice the inertia takes it.
-TEST(greedy_Policy, ABlockWhoseStepBreaksTheRocofWaits) {
+// The safe baseline: B4's 14 houses at 0.5 kW (7 kW) fit in BESS1's rating, but all at
+// once the step's RoCoF (60 x 7 / (2 x 5 x 24.5) = 1.71 Hz/s) breaks the 1.5 Hz/s the MPC's
+// margin allows: the block is energized and its houses come in only while the step stays
+// within it (6.1 kW: 12 houses). A source of twice the inertia takes them all.
+TEST(greedy_Policy, HousesWhoseStepBreaksTheRocofWait) {
   Fixture f;
   f.houseLoad(0.5);
   auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
-  EXPECT_FALSE(f.closes(p, "S5"));
+  EXPECT_TRUE(f.closes(p, "S5"));
+  EXPECT_EQ(servedIn(f, p, "B4"), 12);
   for (auto& g : f.s.gfms) g.inertia_h_s *= 2.0;
   p = planGreedy(f.s, f.grid, f.ranges, f.pv);
-  EXPECT_TRUE(f.closes(p, "S5"));
+  EXPECT_EQ(servedIn(f, p, "B4"), 14);
 }
 
-TEST(greedy_Policy, ABlockBeyondCapacityWaits) {
+// 5 kW houses: one fits every limit (1.2 Hz/s, a phase of BESS1 at 5 of 6.9 kW), a second
+// would not; the houses served stay served at the next step.
+TEST(greedy_Policy, HousesBeyondCapacityWait) {
   Fixture f;
-  f.houseLoad(5.0);  // 16 houses x 5 kW in B4 >> 24.5 kVA
+  f.houseLoad(5.0);  // 14 houses x 5 kW in B4 >> 24.5 kVA
   const auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
-  EXPECT_FALSE(f.closes(p, "S5"));
-  EXPECT_TRUE(p.served_houses.empty() ||
-              std::none_of(p.served_houses.begin(), p.served_houses.end(), [](int id) { return id == 38; }));
+  EXPECT_EQ(servedIn(f, p, "B4"), 1);
+  f.grid.switch_closed[switchNamed(f, "S5")] = true;
+  f.grid.block_energized[static_cast<size_t>(f.s.blockIndex("B4"))] = true;
+  f.grid.block_island[static_cast<size_t>(f.s.blockIndex("B4"))] = f.grid.block_island[static_cast<size_t>(f.s.blockIndex("G1"))];
+  f.grid.served_houses = p.served_houses;
+  f.grid.gfms[0].p_kw = 5.0;
+  const auto next = planGreedy(f.s, f.grid, f.ranges, f.pv);
+  for (int id : p.served_houses)
+    EXPECT_TRUE(std::binary_search(next.served_houses.begin(), next.served_houses.end(), id)) << id;
 }
 
 TEST(greedy_Policy, NeverClosesAnEswBetweenEnergizedBlocks) {
