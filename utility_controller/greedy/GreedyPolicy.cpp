@@ -56,7 +56,9 @@ std::string islandProblem(const scenario::Scenario& s, const state::GridSnapshot
     if (gi < grid.gfms.size()) now_kw += grid.gfms[gi].p_kw, f_now = grid.gfms[gi].f_hz;
   }
   const auto eq = dynamics::equivalentVsg(units).params;
-  const double net_kw = std::max(0.0, phase_kw[0] + phase_kw[1] + phase_kw[2] - pv_kw);  // PVs curtailed to the load
+  // PVs are curtailed to the least loaded phase (below, in planGreedy).
+  const double pv_used = std::min(pv_kw, std::max(0.0, *std::min_element(phase_kw.begin(), phase_kw.end())));
+  const double net_kw = std::max(0.0, phase_kw[0] + phase_kw[1] + phase_kw[2] - pv_used);
   const dynamics::VsgResponse r(eq, net_kw - now_kw, 0.0);
   const auto& lim = s.limits;
   const double nom = dynamics::kNominalFrequencyHz;
@@ -190,18 +192,20 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
   }
 
   // Every served house at the baseline dispatch (a passive house's range is its forecast).
-  std::map<int, double> island_house_kw;
   for (const auto& h : s.houses) {
     if (!served.count(h.id)) continue;
     plan.served_houses.push_back(h.id);
     auto it = ranges.find(h.id);
     if (it == ranges.end()) continue;
     plan.dispatch_kw[h.id] = baselineDispatch(it->second);
-    island_house_kw[island[h.block]] += plan.dispatch_kw[h.id][0];
   }
   std::sort(plan.served_houses.begin(), plan.served_houses.end());
-  // PVs share the island's house load in proportion to their forecast, so that the GFMs
-  // are never made to absorb a surplus (they would overfrequency and overcharge).
+  // PVs share the island's house load in proportion to their forecast, up to its least
+  // loaded phase, so that no GFM phase is made to absorb a surplus whatever phases the PVs
+  // and the single-phase houses are on (the GFM would overfrequency, overcharge, and absorb
+  // beyond a phase's rating).
+  std::map<int, double> island_house_kw;
+  for (const auto& [isl, kw] : phase_kw) island_house_kw[isl] = std::max(0.0, *std::min_element(kw.begin(), kw.end()));
   std::map<int, double> island_pv_kw;
   for (size_t i = 0; i < s.pvs.size(); ++i)
     if (energized[s.pvs[i].block] && !pv[i].empty()) island_pv_kw[island[s.pvs[i].block]] += pv[i][0];
