@@ -4,6 +4,7 @@
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
 #include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
 #include <cstdlib>
@@ -59,6 +60,28 @@ void useDiscoveryServer(DomainParticipantQos& qos, const std::string& address) {
   discovery.m_DiscoveryServers.push_back(server);
 }
 
+// GEI_DDS_INTERFACE=IPv4 address (set by multinode.sh) binds the profile's UDPv4
+// transports to that interface only (the profile has no shared memory, which would let two
+// network namespaces of one machine talk around their links).
+void bindToInterface(DomainParticipantQos& qos, const std::string& address) {
+  eprosima::fastrtps::rtps::Locator_t probe;
+  if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(probe, address) ||
+      eprosima::fastrtps::rtps::IPLocator::toIPv4string(probe) != address) {
+    throw std::runtime_error("GEI_DDS_INTERFACE='" + address + "': expected an IPv4 address such as 10.213.0.2");
+  }
+  bool bound = false;
+  for (auto& t : qos.transport().user_transports) {
+    auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t);
+    if (!udp) continue;
+    auto mine = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(*udp);
+    mine->interfaceWhiteList = {address};
+    t = mine;
+    bound = true;
+  }
+  if (!bound || qos.transport().use_builtin_transports)
+    throw std::runtime_error("GEI_DDS_INTERFACE is set but the QoS profile's transports are not UDPv4 alone");
+}
+
 }  // namespace
 
 Participant::Participant(const ParticipantOptions& options) : name_(options.name) {
@@ -74,6 +97,8 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
   if (options.transport) {
     qos.transport().user_transports = {options.transport};
     qos.transport().use_builtin_transports = false;
+  } else if (const char* nic = std::getenv("GEI_DDS_INTERFACE"); nic != nullptr && *nic != 0) {
+    bindToInterface(qos, nic);
   }
   if (const char* ds = std::getenv("GEI_DISCOVERY_SERVER"); ds != nullptr && *ds != 0) {
     useDiscoveryServer(qos, ds);

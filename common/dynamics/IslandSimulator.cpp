@@ -208,7 +208,7 @@ IslandSimResult simulateIsland(const std::vector<GfmUnit>& gfms, const IslandSta
       g.p_end_kw = p;
     }
     if (trace_every > 0 && k % trace_every == 0) {
-      r.trace.push_back({t, f, f_nom * dw_dot, pe});
+      r.trace.push_back({t, f, f_nom * dw_dot, y[ode.theta()], pe});
     }
     if (k == n_steps) {
       r.tg_p_end_kw = ode.tgKw(y, load_kw);

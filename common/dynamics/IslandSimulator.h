@@ -61,6 +61,7 @@ struct TracePoint {
   double t_s = 0.0;
   double f_hz = 0.0;
   double rocof_hz_s = 0.0;
+  double phase_deg = 0.0;  // 360 * integral of (f - f_nom) dt from the start
   std::vector<double> p_e_kw;
 };
 

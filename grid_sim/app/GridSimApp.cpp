@@ -216,6 +216,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
 
   std::vector<double> f_shift(s.gfms.size(), 0.0);
   nlohmann::json gfm_trips = nlohmann::json::array();  // {gfm, step, time out of service}
+  nlohmann::json sync_closes_done = nlohmann::json::array();  // the synchronizer's closes
   // The MPC's planned output per GFM this step (NaN without one): its planned step against
   // the output GridState reported, beside the realized one in frequency_check.csv.
   std::vector<double> planned_p_kw(s.gfms.size(), std::nan(""));
@@ -365,14 +366,21 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     for (size_t i = 0; i < s.pvs.size(); ++i)
       pv_kw.push_back(std::min(pv_cap_kw[i], scenario::pvAvailableKw(s.pvs[i], profiles.ghiWm2(t_k))));
     const auto t_phys = steady_clock::now();
-    if (!sync_closes.empty()) {
-      physics.settleForSync(topology, meter, pv_kw, f_shift);
-      const size_t before = rec.refusals.size();
-      for (const auto& r : topology.closeSwitches(sync_closes, sync_check)) rec.refusals.push_back({r.subject, r.reason});
-      for (size_t i = before; i < rec.refusals.size(); ++i)
-        log_->warn("step {}: refused {}: {}", k, rec.refusals[i].first, rec.refusals[i].second);
-      summary.refused(static_cast<int>(rec.refusals.size() - before));
+    // The synchronizer closes each tie at its instant within the interval (or refuses).
+    int sync_refused = 0;
+    for (const auto& c : physics.synchronize(topology, sync_closes, meter, pv_kw, f_shift, s.dt_s)) {
+      if (c.closed) {
+        log_->info("step {}: {}", k, c.reason);
+        sync_closes_done.push_back({{"switch", c.switch_name}, {"step", k}, {"time", formatClock(t_k)},
+                                    {"after_s", c.t_close_s}, {"angle_deg", c.angle_deg}, {"slip_hz", c.slip_hz},
+                                    {"bias_hz", c.bias_hz}});
+        continue;
+      }
+      rec.refusals.push_back({c.switch_name, c.reason});
+      log_->warn("step {}: refused {}: {}", k, c.switch_name, c.reason);
+      ++sync_refused;
     }
+    summary.refused(sync_refused);
     std::vector<double> planned_dp_kw(s.gfms.size(), std::nan(""));
     for (size_t i = 0; i < s.gfms.size(); ++i)
       planned_dp_kw[i] = planned_p_kw[i] - (i < physics.last().gfms.size() ? physics.last().gfms[i].p_kw : 0.0);
@@ -445,6 +453,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   publishClock(s.steps(), 0);
   summary.extra()["controller"] = policy;
   summary.extra()["gfm_trips"] = gfm_trips;
+  summary.extra()["synchronized_closes"] = sync_closes_done;
   if (policy == "mpc" && !plan_solve_s.empty()) {
     // Solver wall time is not reproducible run to run; it sits with the MPC's figures.
     auto sorted = plan_solve_s;

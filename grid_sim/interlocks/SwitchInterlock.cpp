@@ -58,17 +58,88 @@ InterlockDecision checkEswClose(const std::string& sw, const SideState& a, const
   return energizingClose("ESW " + sw, a, b);
 }
 
+namespace {
+
+bool validLimits(const SyncLimits& lim) {
+  return lim.frequency_hz > 0.0 && lim.voltage_pct > 0.0 && lim.angle_deg > 0.0 && lim.angle_deg < 180.0 &&
+         lim.assist_slip_hz >= 0.0 && lim.assist_slip_hz < lim.frequency_hz;
+}
+
+InterlockDecision invalidLimits(const std::string& who) {
+  return refuse(InterlockCode::kInvalidRequest,
+                who +
+                    " refused: synchronism limits must be positive (angle below 180 deg, "
+                    "assist slip in [0, frequency limit)) and the window finite and >= 0");
+}
+
+}  // namespace
+
+InterlockDecision checkSswCloseOver(const std::string& sw, const SideState& a, const SideState& b,
+                                    const SideTrajectory& ta, const SideTrajectory& tb, const SyncLimits& lim) {
+  const std::string who = "SSW " + sw;
+  if (!validLimits(lim)) return invalidLimits(who);
+  const size_t n = ta.t_s.size();
+  if (n == 0 || tb.t_s.size() != n || ta.f_hz.size() != n || tb.f_hz.size() != n || ta.angle_deg.size() != n ||
+      tb.angle_deg.size() != n) {
+    return refuse(InterlockCode::kInvalidRequest,
+                  who + " refused: the two sides' trajectories must be sampled at the same instants");
+  }
+  if (!a.energized || !b.energized) return energizingClose(who, a, b);
+  if (!std::isfinite(a.v_pu) || !std::isfinite(b.v_pu)) {
+    return refuse(InterlockCode::kInvalidRequest, who + " refused: a side's voltage is not finite");
+  }
+  constexpr double kMargin = 1e-9;
+  const double dv_pct = 100.0 * (a.v_pu - b.v_pu);
+  if (std::abs(dv_pct) > lim.voltage_pct + kMargin) {
+    return refuse(InterlockCode::kSswVoltageDifference,
+                  who + " refused: voltage difference " + num(dv_pct, 2) + " % (" + a.name + " " +
+                      num(a.v_pu, 4) + " pu, " + b.name + " " + num(b.v_pu, 4) +
+                      " pu) exceeds the limit " + num(lim.voltage_pct, 1) + " %");
+  }
+  // The first sample inside the window; else the closest approach, to say why not.
+  size_t best_f = 0, best_angle = 0;
+  bool f_ever = false;
+  for (size_t k = 0; k < n; ++k) {
+    const double df = ta.f_hz[k] - tb.f_hz[k];
+    const double angle = wrapAngleDeg(ta.angle_deg[k] - tb.angle_deg[k]);
+    if (!std::isfinite(df) || !std::isfinite(angle)) {
+      return refuse(InterlockCode::kInvalidRequest,
+                    who + " refused: a side's frequency or angle is not finite at t = " + num(ta.t_s[k], 2) + " s");
+    }
+    const bool f_ok = std::abs(df) <= lim.frequency_hz + kMargin;
+    if (f_ok && std::abs(angle) <= lim.angle_deg + kMargin) {
+      InterlockDecision d = accept(who + " synchronized close after " + num(ta.t_s[k], 2) + " s: slip " + num(df, 4) +
+                                   " Hz, angle " + num(angle, 2) + " deg, voltage difference " + num(dv_pct, 2) + " %");
+      d.close_at_s = ta.t_s[k];
+      d.angle_at_close_deg = angle;
+      return d;
+    }
+    if (std::abs(df) < std::abs(ta.f_hz[best_f] - tb.f_hz[best_f])) best_f = k;
+    if (f_ok) {
+      const double best = wrapAngleDeg(ta.angle_deg[best_angle] - tb.angle_deg[best_angle]);
+      if (!f_ever || std::abs(angle) < std::abs(best)) best_angle = k;
+      f_ever = true;
+    }
+  }
+  const std::string window = num(ta.t_s.back() - ta.t_s.front(), 1) + " s window";
+  if (!f_ever) {
+    const double df = ta.f_hz[best_f] - tb.f_hz[best_f];
+    return refuse(InterlockCode::kSswFrequencyDifference,
+                  who + " refused: frequency difference above the limit " + num(lim.frequency_hz) + " Hz over the whole " +
+                      window + " (closest " + num(df) + " Hz at t = " + num(ta.t_s[best_f], 1) + " s, " + a.name +
+                      " " + num(ta.f_hz[best_f]) + " Hz, " + b.name + " " + num(tb.f_hz[best_f]) + " Hz)");
+  }
+  const double angle = wrapAngleDeg(ta.angle_deg[best_angle] - tb.angle_deg[best_angle]);
+  return refuse(InterlockCode::kSswAngleNotReached,
+                who + " refused: angle difference outside the limit " + num(lim.angle_deg, 1) + " deg over the whole " +
+                    window + " while the frequencies were within the limit (closest " + num(angle, 2) +
+                    " deg at t = " + num(ta.t_s[best_angle], 1) + " s)");
+}
+
 InterlockDecision checkSswClose(const std::string& sw, const SideState& a, const SideState& b,
                                 const SyncLimits& lim, double window_s) {
   const std::string who = "SSW " + sw;
-  if (!(std::isfinite(window_s) && window_s >= 0.0) || !(lim.frequency_hz > 0.0) ||
-      !(lim.voltage_pct > 0.0) || !(lim.angle_deg > 0.0 && lim.angle_deg < 180.0) ||
-      !(lim.assist_slip_hz >= 0.0 && lim.assist_slip_hz < lim.frequency_hz)) {
-    return refuse(InterlockCode::kInvalidRequest,
-                  who +
-                      " refused: synchronism limits must be positive (angle below 180 deg, "
-                      "assist slip in [0, frequency limit)) and the window finite and >= 0");
-  }
+  if (!(std::isfinite(window_s) && window_s >= 0.0) || !validLimits(lim)) return invalidLimits(who);
   if (!a.energized || !b.energized) return energizingClose(who, a, b);
   if (!finiteSide(a) || !finiteSide(b)) {
     return refuse(InterlockCode::kInvalidRequest,

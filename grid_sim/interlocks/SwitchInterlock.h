@@ -12,6 +12,7 @@
 // instant does not come within the window, the switch stays open. The slip is taken as
 // constant over the window (the islands are at their QSS frequencies when it starts).
 #include <string>
+#include <vector>
 
 #include "grid_sim/interlocks/InterlockDecision.h"
 
@@ -46,6 +47,19 @@ InterlockDecision checkEswClose(const std::string& switch_name, const SideState&
 // window_s: how long the synchronizer may wait (the step, e.g. 900 s).
 InterlockDecision checkSswClose(const std::string& switch_name, const SideState& a,
                                 const SideState& b, const SyncLimits& limits, double window_s);
+
+// One live side's frequency and terminal voltage angle over the window, as simulated.
+struct SideTrajectory {
+  std::vector<double> t_s, f_hz, angle_deg;
+};
+
+// The synchronizer on simulated sides (both live; the instants t_s the same on both, in
+// order): it closes at the first sample at which the frequency and angle differences are
+// within the limits (the voltage magnitudes, a and b's v_pu, taken as constant over the
+// window). Refused when no sample is, with the closest approach in the reason.
+// limits.assist_slip_hz is not applied here: a speed bias changes the trajectories.
+InterlockDecision checkSswCloseOver(const std::string& switch_name, const SideState& a, const SideState& b,
+                                    const SideTrajectory& ta, const SideTrajectory& tb, const SyncLimits& limits);
 
 // The angle a wrapped to (-180, 180].
 double wrapAngleDeg(double a);

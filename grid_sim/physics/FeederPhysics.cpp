@@ -6,6 +6,7 @@
 #include <numbers>
 #include <exception>
 #include <set>
+#include <tuple>
 
 #include "common/core/Error.h"
 #include "common/feeder/DssParser.h"
@@ -41,6 +42,14 @@ GfmUnit unitOf(const scenario::GfmSpec& g, double f_shift_hz) {
 double inertiaKws(const scenario::GfmSpec& g) { return g.inertia_h_s * g.s_rated_kva; }
 
 std::string injectionId(const scenario::GfmSpec& g) { return "GFM " + g.name; }
+
+powerflow::Complex sourceKva(const powerflow::PowerFlowResult& r, const std::string& name) {
+  const auto* src = r.source(name);
+  return src != nullptr ? src->total_kva : powerflow::Complex{};
+}
+
+// The synchronizer's sampling of the two islands' trajectories.
+constexpr double kSyncSampleS = 0.01;
 
 }  // namespace
 
@@ -99,7 +108,6 @@ FeederPhysics::SideView FeederPhysics::side(int block, const std::string& bus, c
     if (slack < 0 || s_.gfms[g].s_rated_kva > s_.gfms[slack].s_rated_kva) slack = static_cast<int>(g);
   }
   v.f_hz = with_tg || m <= 0 ? kNomHz : mf / m;
-  if (const auto it = settled_f_hz_.find(isl); !with_tg && it != settled_f_hz_.end()) v.f_hz = it->second;
   const auto& b = net_.feeder().bus(bus);
   const int phase = b.phases.empty() ? 1 : b.phases.front();
   if (auto it = last_v_.find({feeder::toLower(bus), phase}); it != last_v_.end()) {
@@ -146,26 +154,174 @@ std::string FeederPhysics::syncCheck(int i, const Topology& topo) const {
   return d.accepted() ? std::string{} : d.reason;
 }
 
-void FeederPhysics::settleForSync(const Topology& topo, const std::map<int, std::pair<double, double>>& meter,
-                                  const std::vector<double>& pv_available_kw, const std::vector<double>& f_shift_hz) {
-  settled_f_hz_.clear();
-  std::map<int, double> load_kw;
-  for (const auto& h : s_.houses) {
-    const int isl = topo.island(h.block);
-    const auto it = meter.find(h.id);
-    if (isl >= 0 && topo.houseServed(h.id) && it != meter.end()) load_kw[isl] += it->second.first;
+void FeederPhysics::setGfmInjection(int g, double p_kw, double q_kvar) {
+  const auto& phases = net_.feeder().bus(s_.gfms[g].bus).phases;
+  const double n = static_cast<double>(phases.size());
+  for (int ph : phases)
+    net_.setPowerInjection(injectionId(s_.gfms[g]) + "." + std::to_string(ph), s_.gfms[g].bus, ph, p_kw / n, q_kvar / n);
+}
+
+powerflow::PowerFlowResult FeederPhysics::solvePowerFlow() {
+  try {
+    return net_.solve(opt_.powerflow);
+  } catch (const std::exception& e) {
+    powerflow::PowerFlowResult r;
+    r.status = powerflow::PowerFlowStatus::NotConverged;
+    r.message = std::string("power flow threw: ") + e.what();
+    return r;
   }
-  for (size_t i = 0; i < s_.pvs.size() && i < pv_available_kw.size(); ++i) {
-    const int isl = topo.island(s_.pvs[i].block);
-    if (isl >= 0 && std::isfinite(pv_available_kw[i])) load_kw[isl] -= std::max(0.0, pv_available_kw[i]);
+}
+
+double FeederPhysics::terminalOffsetDeg(const std::string& bus, const IslandRun* run) const {
+  const auto& b = net_.feeder().bus(bus);
+  const int phase = b.phases.empty() ? 1 : b.phases.front();
+  const auto at = last_v_.find({feeder::toLower(bus), phase});
+  if (at == last_v_.end()) return 0.0;
+  if (run == nullptr || run->tg) return at->second.second;  // the TG is the reference, angle 0
+  const auto ref = last_v_.find({feeder::toLower(s_.gfms[run->slack].bus), phase});
+  return ref == last_v_.end() ? 0.0 : wrapDeg(at->second.second - ref->second.second);
+}
+
+std::vector<SyncOutcome> FeederPhysics::synchronize(Topology& topo, const std::vector<std::string>& names,
+                                                    const std::map<int, std::pair<double, double>>& meter,
+                                                    const std::vector<double>& pv_available_kw,
+                                                    const std::vector<double>& f_shift_hz, int dt_s) {
+  std::vector<SyncOutcome> outcomes;
+  pending_.reset();
+  if (names.empty()) return outcomes;
+  StepPhysics scratch;
+  // The islands before any close, with their AC demands: each runs apart until tied.
+  const auto runs = startIslands(topo, meter, pv_available_kw, f_shift_hz, scratch);
+  IslandSimOptions o;
+  o.dt_s = opt_.sim_dt_s;
+  auto islands = std::make_unique<IntervalIslands>(dt_s, o);
+  std::map<int, int> piece_of_island;
+  for (const auto& [isl, run] : runs) piece_of_island[isl] = addRun(*islands, run, f_shift_hz);
+  const int tg_island = topo.tgAvailable() ? topo.island(s_.tg.block) : -1;
+  if (tg_island >= 0 && !piece_of_island.count(tg_island)) {  // the TG alone: 60 Hz, phase 0
+    IslandPiece tg;
+    tg.tg = true;
+    piece_of_island[tg_island] = islands->add(std::move(tg));
   }
-  std::map<int, std::vector<GfmUnit>> units;
-  for (size_t g = 0; g < s_.gfms.size(); ++g) {
-    const double shift = g < f_shift_hz.size() && std::isfinite(f_shift_hz[g]) ? f_shift_hz[g] : 0.0;
-    units[topo.islandOfGfm(static_cast<int>(g))].push_back(unitOf(s_.gfms[g], shift));
+  // Where each live block started, and its terminal's angle against its island's source.
+  std::map<int, int> piece_of_block;
+  for (size_t b = 0; b < s_.blocks.size(); ++b) {
+    const int isl = topo.island(static_cast<int>(b));
+    if (isl >= 0 && piece_of_island.count(isl)) piece_of_block[static_cast<int>(b)] = piece_of_island[isl];
   }
-  for (const auto& [isl, u] : units)
-    if (isl >= 0) settled_f_hz_[isl] = dynamics::mergedQssFrequencyHz(u, load_kw[isl]);
+  auto runOfBlock = [&](int block) -> const IslandRun* {
+    const auto it = runs.find(topo.island(block));
+    return it == runs.end() ? nullptr : &it->second;
+  };
+  std::map<std::pair<int, std::string>, double> offset;
+  for (const auto& name : names) {
+    const int i = topo.switchIndex(name);
+    if (i < 0) continue;
+    const auto& w = s_.switches[static_cast<size_t>(i)];
+    for (const auto& [block, bus] : {std::pair{w.block_a, w.from_bus}, std::pair{w.block_b, w.to_bus}})
+      if (topo.blockEnergized(block)) offset[{block, bus}] = terminalOffsetDeg(bus, runOfBlock(block));
+  }
+
+  interlocks::SyncLimits lim;
+  lim.frequency_hz = s_.synchronism.frequency_hz;
+  lim.voltage_pct = s_.synchronism.voltage_pct;
+  lim.angle_deg = s_.synchronism.angle_deg;
+  const double assist_hz = std::min(opt_.assist_slip_hz, 0.5 * lim.frequency_hz);
+  for (const auto& name : names) {
+    SyncOutcome so;
+    so.switch_name = name;
+    const int i = topo.switchIndex(name);
+    if (i < 0 || !topo.joinsTwoIslands(i) || !piece_of_block.count(s_.switches[static_cast<size_t>(i)].block_a) ||
+        !piece_of_block.count(s_.switches[static_cast<size_t>(i)].block_b)) {
+      const auto r = topo.closeSwitches({name}, [&](int k) { return syncCheck(k, topo); });
+      so.closed = r.empty();
+      so.reason = r.empty() ? "closed at the interval start (not a tie of two live islands)" : r.front().reason;
+      outcomes.push_back(so);
+      continue;
+    }
+    const auto& w = s_.switches[static_cast<size_t>(i)];
+    const int pa = islands->openPieceOf(piece_of_block[w.block_a]);
+    const int pb = islands->openPieceOf(piece_of_block[w.block_b]);
+    if (pa == pb) {  // tied already within this interval: closing a loop
+      const auto r = topo.closeSwitches({name}, [&](int k) { return syncCheck(k, topo); });
+      so.closed = r.empty();
+      so.reason = r.empty() ? "closed a loop of an island tied within this interval" : r.front().reason;
+      outcomes.push_back(so);
+      continue;
+    }
+    auto sideState = [&](int block, const std::string& bus) {
+      interlocks::SideState st;
+      st.name = s_.blocks[static_cast<size_t>(block)].name;
+      st.energized = true;
+      st.v_pu = side(block, bus, topo).v_pu;
+      return st;
+    };
+    const auto a = sideState(w.block_a, w.from_bus);
+    const auto b = sideState(w.block_b, w.to_bus);
+    // Both sides sampled at the same instants, from the later start of the two pieces.
+    auto sides = [&](double bias_a, double bias_b) {
+      const auto ta = islands->trajectory(pa, kSyncSampleS, bias_a);
+      const auto tb = islands->trajectory(pb, kSyncSampleS, bias_b);
+      const size_t skip_a = ta.t_s.size() > tb.t_s.size() ? ta.t_s.size() - tb.t_s.size() : 0;
+      const size_t skip_b = tb.t_s.size() > ta.t_s.size() ? tb.t_s.size() - ta.t_s.size() : 0;
+      std::pair<interlocks::SideTrajectory, interlocks::SideTrajectory> out;
+      for (size_t k = 0; k + skip_a < ta.t_s.size(); ++k) {
+        out.first.t_s.push_back(ta.t_s[k + skip_a]);
+        out.first.f_hz.push_back(ta.f_hz[k + skip_a]);
+        out.first.angle_deg.push_back(ta.phase_deg[k + skip_a] + offset[{w.block_a, w.from_bus}]);
+        out.second.t_s.push_back(tb.t_s[k + skip_b]);
+        out.second.f_hz.push_back(tb.f_hz[k + skip_b]);
+        out.second.angle_deg.push_back(tb.phase_deg[k + skip_b] + offset[{w.block_b, w.to_bus}]);
+      }
+      return out;
+    };
+    auto [ta, tb] = sides(0.0, 0.0);
+    auto d = interlocks::checkSswCloseOver(name, a, b, ta, tb, lim);
+    double bias_a = 0, bias_b = 0;
+    const double settled_slip = ta.f_hz.back() - tb.f_hz.back();
+    if (d.code == interlocks::InterlockCode::kSswAngleNotReached && assist_hz > 0 && std::abs(settled_slip) < assist_hz) {
+      // The auto-synchronizer's speed bias on the incoming island, towards the nearer
+      // edge of the angle window as seen once the islands have settled.
+      const auto& A = islands->piece(pa);
+      const auto& B = islands->piece(pb);
+      auto mass = [](const IslandPiece& p) {
+        double m = 0;
+        for (const auto& u : p.units) m += u.params.inertia_h_s * u.params.s_rated_kva;
+        return m;
+      };
+      const bool a_incoming = B.tg || B.units.empty() ? true : (A.tg || A.units.empty() ? false : mass(A) <= mass(B));
+      const double theta = wrapDeg(ta.angle_deg.back() - tb.angle_deg.back());
+      const double limit = lim.angle_deg;
+      const double up = theta < -limit ? -limit - theta : 360.0 - limit - theta;
+      const double down = theta > limit ? theta - limit : theta + 360.0 - limit;
+      const double target = up <= down ? assist_hz : -assist_hz;  // slip a - b wanted
+      (a_incoming ? bias_a : bias_b) = a_incoming ? target - settled_slip : settled_slip - target;
+      std::tie(ta, tb) = sides(bias_a, bias_b);
+      d = interlocks::checkSswCloseOver(name, a, b, ta, tb, lim);
+      if (d.accepted()) {
+        so.bias_hz = bias_a != 0 ? bias_a : bias_b;
+        d.reason += " (" + (bias_a != 0 ? a.name : b.name) + " speed-biased by " + std::to_string(so.bias_hz) + " Hz)";
+      }
+    }
+    so.reason = d.reason;
+    if (d.accepted()) {
+      const auto r = topo.closeSwitches({name}, [](int) { return std::string{}; });  // the synchronizer decided
+      so.closed = r.empty();
+      if (!r.empty()) so.reason = r.front().reason;
+    }
+    if (so.closed) {
+      so.t_close_s = d.close_at_s;
+      so.angle_deg = d.angle_at_close_deg;
+      size_t k = 0;
+      while (k + 1 < ta.t_s.size() && ta.t_s[k] < d.close_at_s - 1e-9) ++k;
+      so.slip_hz = ta.f_hz[k] - tb.f_hz[k];
+      if (bias_b != 0) islands->merge(pb, pa, d.close_at_s, bias_b);
+      else islands->merge(pa, pb, d.close_at_s, bias_a);
+    }
+    outcomes.push_back(so);
+  }
+  pending_ = std::move(islands);
+  return outcomes;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -180,74 +336,51 @@ void FeederPhysics::configureNetwork(const Topology& topo) {
   }
 }
 
-const StepPhysics& FeederPhysics::advance(const Topology& topo,
-                                          const std::map<int, std::pair<double, double>>& meter,
-                                          const std::vector<double>& pv_available_kw,
-                                          const std::vector<double>& f_shift_hz, int dt_s) {
-  StepPhysics out;
-  settled_f_hz_.clear();
+double FeederPhysics::shiftOf(const std::vector<double>& f_shift_hz, int g) const {
+  return g < static_cast<int>(f_shift_hz.size()) && std::isfinite(f_shift_hz[g]) ? f_shift_hz[g] : 0.0;
+}
+
+std::map<int, FeederPhysics::IslandRun> FeederPhysics::startIslands(
+    const Topology& topo, const std::map<int, std::pair<double, double>>& meter,
+    const std::vector<double>& pv_available_kw, const std::vector<double>& f_shift_hz, StepPhysics& out) {
   const auto& feeder = net_.feeder();
   const int n_gfm = static_cast<int>(s_.gfms.size());
   const bool tg_connected = topo.tgConnected();
   const int tg_island = topo.tgAvailable() ? topo.island(s_.tg.block) : -1;
-  const auto shiftOf = [&](int g) {
-    return g < static_cast<int>(f_shift_hz.size()) && std::isfinite(f_shift_hz[g]) ? f_shift_hz[g] : 0.0;
-  };
 
-  // Islands holding GFMs, members ordered by their previous island (merge order).
-  struct IslandRun {
-    int island = -1;
-    bool tg = false;
-    std::vector<int> members;  // GFM indices, in the unit order of `units`
-    std::vector<GfmUnit> units;
-    IslandState state;
-    double phase_deg = 0;
-    int slack = -1;  // GFM index of the voltage source (GFM islands)
-    double load_est_kw = 0, demand_kw = 0, q_total_kvar = 0;
-    dynamics::IslandSimResult sim;
-    bool sim_ok = false;
-  };
+  // Islands holding GFMs, their GFMs grouped by last interval's island.
   std::map<int, IslandRun> runs;
   for (int g = 0; g < n_gfm; ++g)
     if (topo.islandOfGfm(g) >= 0) runs[topo.islandOfGfm(g)].members.push_back(g);  // a tripped GFM is out
   for (auto& [isl, run] : runs) {
     run.island = isl;
     run.tg = tg_connected && isl == tg_island;
-    std::set<int> groups;
-    for (int g : run.members) groups.insert(gfm_[g].group);
-    std::vector<int> ordered;
-    double m_acc = 0;
-    bool first = true;
-    for (int grp : groups) {
-      std::vector<GfmUnit> units;
-      IslandState st;
-      double m = 0, phase = 0;
-      for (int g : run.members) {
-        if (gfm_[g].group != grp) continue;
-        ordered.push_back(g);
-        units.push_back(unitOf(s_.gfms[g], shiftOf(g)));
-        st.f_hz = gfm_[g].f_hz;
-        st.p_m_kw.push_back(gfm_[g].p_m_kw);
-        m += inertiaKws(s_.gfms[g]);
-        phase = gfm_[g].phase_deg;
-      }
-      if (first) {
-        run.units = units;
-        run.state = st;
-        run.phase_deg = phase;
-        first = false;
-      } else {
-        run.state = dynamics::mergeStates(run.units, run.state, units, st);
-        run.units.insert(run.units.end(), units.begin(), units.end());
-        run.phase_deg = wrapDeg(run.phase_deg + wrapDeg(phase - run.phase_deg) * m / (m_acc + m));
-      }
-      m_acc += m;
+    std::map<int, IslandRun::Group> groups;
+    for (int g : run.members) {
+      auto& grp = groups[gfm_[g].group];
+      grp.gfms.push_back(g);
+      grp.state.f_hz = gfm_[g].f_hz;
+      grp.state.p_m_kw.push_back(gfm_[g].p_m_kw);
+      grp.phase_deg = gfm_[g].phase_deg;
     }
-    run.members = ordered;
+    double m_acc = 0;
+    for (auto& [key, grp] : groups) {
+      double m = 0;
+      for (int g : grp.gfms) m += inertiaKws(s_.gfms[g]);
+      run.phase_deg = run.groups.empty() ? grp.phase_deg
+                                         : wrapDeg(run.phase_deg + wrapDeg(grp.phase_deg - run.phase_deg) * m / (m_acc + m));
+      m_acc += m;
+      run.groups.push_back(std::move(grp));
+    }
     if (run.tg) run.phase_deg = 0;
     for (int g : run.members)
       if (run.slack < 0 || s_.gfms[g].s_rated_kva > s_.gfms[run.slack].s_rated_kva) run.slack = g;
   }
+  auto unitsOf = [&](const IslandRun& run) {
+    std::vector<GfmUnit> u;
+    for (int g : run.members) u.push_back(unitOf(s_.gfms[g], shiftOf(f_shift_hz, g)));
+    return u;
+  };
 
   // Injections: served houses and PVs in energized blocks (one id per node: an id holds
   // one injection in PowerFlowNetwork).
@@ -287,85 +420,89 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
                          run.phase_deg});
   }
   net_.setSources(sources);
-  auto setGfmInjection = [&](int g, double p_kw, double q_kvar) {
-    const auto& phases = feeder.bus(s_.gfms[g].bus).phases;
-    const double n = static_cast<double>(phases.size());
-    for (int ph : phases) net_.setPowerInjection(injectionId(s_.gfms[g]) + "." + std::to_string(ph), s_.gfms[g].bus, ph, p_kw / n, q_kvar / n);
+  // The injecting GFMs' first-solution power: their QSS share, or beside the TG their last output.
+  auto injectedKw = [&](const IslandRun& run) {
+    std::vector<double> share;
+    if (!run.tg) dynamics::mergedQssFrequencyHz(unitsOf(run), run.load_est_kw, &share);
+    std::vector<double> p(run.members.size());
+    for (size_t j = 0; j < run.members.size(); ++j) p[j] = run.tg ? gfm_[run.members[j]].p_end_kw : share[j];
+    return p;
   };
   for (auto& [isl, run] : runs) {
-    std::vector<double> share;
-    if (!run.tg) dynamics::mergedQssFrequencyHz(run.units, run.load_est_kw, &share);
+    const auto p = injectedKw(run);
     for (size_t j = 0; j < run.members.size(); ++j) {
       const int g = run.members[j];
       if (g == run.slack && !run.tg) continue;
-      setGfmInjection(g, run.tg ? gfm_[g].p_end_kw : share[j], 0.0);
+      setGfmInjection(g, p[j], 0.0);
     }
   }
-  auto solve = [&]() {
-    try {
-      return net_.solve(opt_.powerflow);
-    } catch (const std::exception& e) {
-      powerflow::PowerFlowResult r;
-      r.status = powerflow::PowerFlowStatus::NotConverged;
-      r.message = std::string("power flow threw: ") + e.what();
-      return r;
-    }
-  };
-  const auto first = solve();
-  auto sourceKva = [](const powerflow::PowerFlowResult& r, const std::string& name) {
-    const auto* src = r.source(name);
-    return src != nullptr ? src->total_kva : powerflow::Complex{};
-  };
+  const auto first = solvePowerFlow();
   for (auto& [isl, run] : runs) {
     run.demand_kw = run.load_est_kw;
     if (!first.converged()) continue;
     // The island's total source power: the slack (or the TG) plus the injecting GFMs.
     const auto slack_kva = sourceKva(first, run.tg ? kTgSource : s_.gfms[run.slack].name);
     double p = slack_kva.real();
-    for (size_t j = 0; j < run.members.size(); ++j) {
-      const int g = run.members[j];
-      if (g == run.slack && !run.tg) continue;
-      std::vector<double> share;
-      if (!run.tg) dynamics::mergedQssFrequencyHz(run.units, run.load_est_kw, &share);
-      p += run.tg ? gfm_[g].p_end_kw : share[j];
-    }
+    const auto inj = injectedKw(run);
+    for (size_t j = 0; j < run.members.size(); ++j)
+      if (run.members[j] != run.slack || run.tg) p += inj[j];
     run.demand_kw = p;
     run.q_total_kvar = slack_kva.imag();
   }
+  return runs;
+}
 
-  // The dynamics of each island over the interval.
-  for (auto& [isl, run] : runs) {
-    IslandSimOptions o;
-    o.duration_s = dt_s;
-    o.dt_s = opt_.sim_dt_s;
-    o.tg_connected = run.tg;
-    try {
-      run.sim = dynamics::simulateIsland(run.units, run.state, {{0.0, run.demand_kw}}, o);
-      run.sim_ok = run.sim.status == dynamics::SimStatus::kOk;
-      if (!run.sim_ok) out.notes.push_back("island " + std::to_string(isl) + " dynamics: " + run.sim.message);
-    } catch (const std::exception& e) {
-      out.notes.push_back("island " + std::to_string(isl) + " dynamics refused: " + e.what());
-    }
-    if (!run.sim_ok) {  // fall back to the algebraic steady state, said in notes
-      const auto ss = dynamics::steadyState(run.units, run.demand_kw, o);
-      std::vector<double> share;
-      if (!run.tg) dynamics::mergedQssFrequencyHz(run.units, run.demand_kw, &share);
-      run.sim = {};
-      run.sim.f_start_hz = run.state.f_hz;
-      run.sim.f_min_hz = std::min(run.state.f_hz, ss.f_hz);
-      run.sim.f_max_hz = std::max(run.state.f_hz, ss.f_hz);
-      run.sim.f_end_hz = ss.f_hz;
-      run.sim.final_state = ss;
-      run.sim.phase_advance_deg = 360.0 * (ss.f_hz - kNomHz) * dt_s;
-      for (size_t j = 0; j < run.units.size(); ++j) {
-        dynamics::GfmSummary gs;
-        gs.name = run.units[j].name;
-        gs.p_end_kw = run.tg ? ss.p_m_kw[j] : share[j];
-        gs.energy_kwh = gs.p_end_kw * dt_s / 3600.0;
-        run.sim.gfms.push_back(gs);
-      }
-    }
+int FeederPhysics::addRun(IntervalIslands& islands, const IslandRun& run, const std::vector<double>& f_shift_hz) const {
+  int open = -1;
+  for (const auto& grp : run.groups) {
+    IslandPiece p;
+    p.gfms = grp.gfms;
+    for (int g : grp.gfms) p.units.push_back(unitOf(s_.gfms[g], shiftOf(f_shift_hz, g)));
+    p.start = grp.state;
+    p.tg = run.tg;
+    p.phase_start_deg = grp.phase_deg;
+    p.demand_kw = open < 0 ? run.demand_kw : 0.0;  // the merged piece sums them
+    const int id = islands.add(std::move(p));
+    open = open < 0 ? id : islands.merge(open, id, 0.0);
   }
+  return open;
+}
+
+const StepPhysics& FeederPhysics::advance(const Topology& topo,
+                                          const std::map<int, std::pair<double, double>>& meter,
+                                          const std::vector<double>& pv_available_kw,
+                                          const std::vector<double>& f_shift_hz, int dt_s) {
+  StepPhysics out;
+  const auto& feeder = net_.feeder();
+  const int tg_island = topo.tgAvailable() ? topo.island(s_.tg.block) : -1;
+  auto runs = startIslands(topo, meter, pv_available_kw, f_shift_hz, out);
+
+  // The dynamics of each island over the interval: the synchronizer's pieces when it
+  // closed ties in this interval, else each island from t = 0.
+  IslandSimOptions sim_options;
+  sim_options.dt_s = opt_.sim_dt_s;
+  std::unique_ptr<IntervalIslands> islands = std::move(pending_);
+  if (!islands || islands->durationS() != dt_s) islands = std::make_unique<IntervalIslands>(dt_s, sim_options);
+  for (auto& [isl, run] : runs) {
+    std::set<int> open;
+    for (const auto& grp : run.groups) {
+      int p = islands->openPieceOfGfm(grp.gfms.front());
+      if (p < 0) {
+        IslandRun alone = run;
+        alone.groups = {grp};
+        p = addRun(*islands, alone, f_shift_hz);
+      }
+      open.insert(p);
+    }
+    int piece = *open.begin();
+    for (auto it = std::next(open.begin()); it != open.end(); ++it)  // tied without the synchronizer
+      piece = islands->merge(piece, *it, std::max(islands->piece(piece).t_start_s, islands->piece(*it).t_start_s));
+    islands->finish(piece, run.demand_kw, run.tg);
+  }
+  for (auto& note : islands->notes()) out.notes.push_back(std::move(note));
+  std::map<int, GfmInterval> gi;
+  for (auto& [isl, run] : runs)
+    for (int g : run.members) gi[g] = islands->gfmInterval(g);
 
   // The final solution with the simulated GFM outputs. Beside the TG a GFM follows (a
   // balanced P injection). In an island of several GFMs the largest forms the voltage and
@@ -383,23 +520,22 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
   for (auto& [isl, run] : runs) {
     double s_total = 0;
     for (int g : run.members) s_total += s_.gfms[g].s_rated_kva;
-    for (size_t j = 0; j < run.members.size(); ++j) {
-      const int g = run.members[j];
+    for (int g : run.members) {
       if (run.tg) {
-        setGfmInjection(g, run.sim.gfms[j].p_end_kw, 0.0);
+        setGfmInjection(g, gi[g].p_end_kw, 0.0);
       } else if (g != run.slack) {
         const double q = run.q_total_kvar * s_.gfms[g].s_rated_kva / s_total;
-        setGfmInjection(g, run.sim.gfms[j].p_end_kw, q);
+        setGfmInjection(g, gi[g].p_end_kw, q);
         const auto& phases = feeder.bus(s_.gfms[g].bus).phases;
         for (int ph : phases)
-          follower_kva[{g, ph}] = powerflow::Complex(run.sim.gfms[j].p_end_kw, q) / static_cast<double>(phases.size());
+          follower_kva[{g, ph}] = powerflow::Complex(gi[g].p_end_kw, q) / static_cast<double>(phases.size());
         // Droops scale with ratings, so the VSG dynamics split P by rating too.
         const double share = s_.gfms[g].s_rated_kva / s_total;
         followers.push_back({g, share, s_.gfms[run.slack].name});
       }
     }
   }
-  auto pf = solve();
+  auto pf = solvePowerFlow();
   for (int it = 0; it < opt_.follower_iterations && !followers.empty() && pf.converged(); ++it) {
     double worst = 0;
     for (const auto& f : followers) {
@@ -425,7 +561,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
                              key.second, v.real(), v.imag());
     }
     follower_next.clear();
-    pf = solve();
+    pf = solvePowerFlow();
     if (worst < opt_.follower_tolerance_kva) break;
   }
   out.ac_converged = pf.converged();
@@ -464,30 +600,30 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
   const auto& lim = s_.limits;
   for (auto& [isl, run] : runs) {
     const int group = *std::min_element(run.members.begin(), run.members.end());
-    for (size_t j = 0; j < run.members.size(); ++j) {
-      const int g = run.members[j];
+    std::vector<GfmUnit> units;
+    for (int g : run.members) units.push_back(unitOf(s_.gfms[g], shiftOf(f_shift_hz, g)));
+    for (int g : run.members) {
       const auto& spec = s_.gfms[g];
-      const auto& params = run.units[j].params;
-      const auto& sim = run.sim;
-      const auto& gs = sim.gfms[j];
+      const auto unit = unitOf(spec, shiftOf(f_shift_hz, g));
+      const auto& sim = gi[g];
       auto& r = out.gfms[g];
       auto& c = gfm_[g];
       r.name = spec.name;
       r.island = isl;
       r.tg_tied = run.tg;
-      r.f_shift_hz = run.units[j].f_shift_hz;
-      r.f_start_hz = run.tg ? kNomHz : sim.f_start_hz;
+      r.f_shift_hz = unit.f_shift_hz;
+      r.f_start_hz = run.tg && sim.pieces == 1 ? kNomHz : sim.f_start_hz;
       r.f_hz = sim.f_end_hz;
       r.f_min_hz = sim.f_min_hz;
       r.f_max_hz = sim.f_max_hz;
-      r.delivered_kwh = gs.energy_kwh;
-      c.energy_kwh -= gs.energy_kwh;
+      r.delivered_kwh = sim.energy_kwh;
+      c.energy_kwh -= sim.energy_kwh;
       r.energy_kwh = c.energy_kwh;
       r.soc = spec.e_max_kwh > 0 ? c.energy_kwh / spec.e_max_kwh : 0.0;
-      r.dp_kw = gs.p_end_kw - c.p_end_kw;
+      r.dp_kw = sim.p_end_kw - c.p_end_kw;
       r.shift_step_hz = r.f_shift_hz - c.f_shift_hz;
       r.sim_nadir_hz = r.dp_kw >= 0 ? sim.f_min_hz : sim.f_max_hz;
-      r.sim_rocof_hz_s = sim.rocof_max_hz_s;
+      r.sim_rocof_hz_s = sim.rocof_hz_s;
       r.sim_rocof_window_hz_s = sim.rocof_window_hz_s;
       r.sim_qss_hz = sim.f_end_hz;
       if (run.tg) {
@@ -495,11 +631,11 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
         r.pred_rocof_hz_s = 0;
       } else {
         // The MPC's closed form for the load step and the shift together (VsgResponse.h).
-        const dynamics::VsgResponse predicted(params, r.dp_kw, r.shift_step_hz);
+        const dynamics::VsgResponse predicted(unit.params, r.dp_kw, r.shift_step_hz);
         r.pred_rocof_hz_s = predicted.peakRateHzPerS();
         const double lo = predicted.lowestHz(), hi = predicted.highestHz();
         r.pred_nadir_hz = r.f_start_hz + (std::abs(lo) >= std::abs(hi) ? lo : hi);
-        r.pred_qss_hz = dynamics::mergedQssFrequencyHz(run.units, run.demand_kw);
+        r.pred_qss_hz = dynamics::mergedQssFrequencyHz(units, run.demand_kw);
         // The simulated extreme on the side the combined step goes.
         r.sim_nadir_hz = r.pred_nadir_hz <= r.f_start_hz ? sim.f_min_hz : sim.f_max_hz;
       }
@@ -525,7 +661,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
           r.q_kvar += v.imag();
         }
       } else {
-        r.p_kw = gs.p_end_kw;
+        r.p_kw = sim.p_end_kw;
         r.q_kvar = 0.0;
         p_ph.fill(r.p_kw / 3.0);
         q_ph.fill(0.0);
@@ -538,7 +674,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
       // Limit checks.
       auto& v = out.violations;
       if (r.over_rating) ++v.gfm_rating;
-      if (!run.tg) {
+      if (!run.tg || sim.pieces > 1) {
         if (r.f_min_hz < lim.frequency_min_hz - kEps || r.f_max_hz > lim.frequency_max_hz + kEps) ++v.frequency;
         if (std::abs(r.sim_rocof_hz_s) > lim.rocof_hz_per_s + kEps) ++v.rocof;
         if (std::abs(r.sim_qss_hz - kNomHz) > lim.qss_max_deviation_hz + kEps) ++v.qss;
@@ -547,18 +683,17 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
       if (r.soc < spec.soc_min - kEps || r.soc > 1.0 + kEps) ++v.soc;
       // Carried to the next interval.
       c.f_hz = sim.f_end_hz;
-      c.p_m_kw = sim.final_state.p_m_kw.size() > j ? sim.final_state.p_m_kw[j] : gs.p_end_kw;
-      c.p_end_kw = gs.p_end_kw;
+      c.p_m_kw = sim.p_m_end_kw;
+      c.p_end_kw = sim.p_end_kw;
       c.f_shift_hz = r.f_shift_hz;
-      c.phase_deg = run.tg ? 0.0 : wrapDeg(run.phase_deg + sim.phase_advance_deg);
+      c.phase_deg = sim.phase_end_deg;
       c.group = group;
       c.tg_tied = run.tg;
     }
   }
   if (!pf.converged()) {
     // The TG's output from the dynamics when the network solution failed.
-    for (auto& [isl, run] : runs)
-      if (run.tg) out.tg_p_kw = run.sim.tg_p_end_kw;
+    out.tg_p_kw = islands->tgEndKw();
   }
   last_ = std::move(out);
   return last_;

@@ -5,14 +5,15 @@
 //
 // Per interval (advance):
 //  1. Islands are the topology's. Each GFM carries its island's dynamic state (frequency,
-//     droop-loop power, voltage phase against a 60 Hz reference) from the last interval;
-//     GFMs that now share an island but did not before are merged (mergeStates,
-//     inertia-weighted frequency and phase). An island tied to the TG runs at 60 Hz with
-//     phase 0 (the TG is the angle reference).
+//     droop-loop power, voltage phase against a 60 Hz reference) from the last interval.
+//     An island tied to the TG runs at 60 Hz with phase 0 (the TG is the angle reference).
 //  2. A first AC solution with the GFMs' algebraic QSS shares gives each island's total
 //     source power (house meters - PV + losses): the island's demand for the dynamics.
 //  3. The dynamics: one load step at t = 0 from the last interval's state to that demand,
-//     simulated over the interval (RK4, 5 ms).
+//     simulated over the interval (RK4, 5 ms). Islands that synchronize() tied inside
+//     the interval run apart up to the synchronizer's instant, with the demands of the
+//     AC solution before the close, and as one after it (IntervalIslands.h); GFMs tied
+//     without the synchronizer (syncCheck) are merged at t = 0.
 //  4. The final AC solution: in each GFM island one GFM (the largest, first on a tie) is
 //     the voltage source at v_ref with the island's phase as its angle, the others inject
 //     their simulated end-of-interval power (and a rating share of the island's Q, as a
@@ -24,6 +25,7 @@
 // converge is counted and reported with its reason, and the step carries no voltages.
 #include <array>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -32,6 +34,7 @@
 #include "common/feeder/FeederModel.h"
 #include "common/scenario/Scenario.h"
 #include "grid_sim/core/Topology.h"
+#include "grid_sim/physics/IntervalIslands.h"
 #include "grid_sim/powerflow/PowerFlowNetwork.h"
 
 namespace gei::physics {
@@ -114,25 +117,43 @@ struct StepPhysics {
   std::vector<std::string> notes;      // e.g. dynamics diverged
 };
 
+// One synchronizing close as synchronize() carried it out or refused it.
+struct SyncOutcome {
+  std::string switch_name;
+  bool closed = false;
+  double t_close_s = 0;   // into the interval
+  double angle_deg = 0;   // difference at the close
+  double slip_hz = 0;     // frequency difference at the close
+  double bias_hz = 0;     // speed bias the incoming island had (0: none)
+  std::string reason;     // how it closed, or why not
+};
+
 class FeederPhysics {
  public:
   FeederPhysics(const scenario::Scenario& s, feeder::FeederModel feeder, PhysicsOptions options = {});
   // Loads the scenario's feeder file.
   static FeederPhysics fromScenario(const scenario::Scenario& s, PhysicsOptions options = {});
 
-  // Topology::SyncCheck for switch `switch_index` between two energized islands: IEEE
-  // 1547 synchronism check with the scenario's limits, slip-timed within one step.
-  // Empty when it may close, else the reason.
-  // The frequencies are those of the moment the synchronizer acts: after
-  // settleForSync(), each island's quasi-steady-state frequency under this interval's
-  // set points (shifts, dispatch, PV), which the VSG reaches within seconds; otherwise
-  // the frequencies at the end of the last interval.
+  // Topology::SyncCheck for switch `switch_index`, an instant check: IEEE 1547
+  // synchronism check with the scenario's limits on the frequencies at the end of the
+  // last interval, the slip taken as constant over one step. Empty when it may close,
+  // else the reason. A close it passes is merged at the interval start by advance().
   std::string syncCheck(int switch_index, const gridsim::Topology& topology) const;
-  // Each island's settled frequency for this interval: its GFMs' droop with the new
-  // shifts against the served houses' meter readings less the PVs' output (lossless
-  // estimate). Cleared by advance().
-  void settleForSync(const gridsim::Topology& topology, const std::map<int, std::pair<double, double>>& meter,
-                     const std::vector<double>& pv_available_kw, const std::vector<double>& f_shift_hz);
+
+  // The synchronizer of this interval. Each named SSW that ties two live islands, in
+  // order, closes at the first instant of the interval (10 ms samples) at which the
+  // slip, the voltage difference and the angle difference are all inside the scenario's
+  // window, computed from the two islands simulated apart under this interval's meter
+  // readings, PV and shifts (the voltages from the last AC solution). When they would
+  // settle slipping slower than assist_slip_hz and the angle never comes in, the
+  // incoming island (the one without the TG, else the lighter) gets a speed bias
+  // (a reference shift on its GFMs until the close) that makes them slip at that rate.
+  // Closes the accepted ones in `topology`; the next advance() simulates them apart up
+  // to their instant. A name that does not tie two live islands goes through syncCheck.
+  std::vector<SyncOutcome> synchronize(gridsim::Topology& topology, const std::vector<std::string>& switch_names,
+                                       const std::map<int, std::pair<double, double>>& meter,
+                                       const std::vector<double>& pv_available_kw,
+                                       const std::vector<double>& f_shift_hz, int dt_s);
 
   // One interval of dt_s. meter: (p_kw, q_kvar) drawn by house id (served houses count);
   // pv_available_kw by PV index; f_shift_hz by GFM index (missing = 0).
@@ -167,6 +188,34 @@ class FeederPhysics {
   };
   SideView side(int block, const std::string& bus, const gridsim::Topology& topology) const;
   void configureNetwork(const gridsim::Topology& topology);
+  // An island of GFMs in this interval; groups: its GFMs by last interval's island.
+  struct IslandRun {
+    int island = -1;
+    bool tg = false;
+    std::vector<int> members;  // GFM indices
+    struct Group {
+      std::vector<int> gfms;
+      dynamics::IslandState state;
+      double phase_deg = 0;
+    };
+    std::vector<Group> groups;
+    double phase_deg = 0;      // merged at the interval start
+    int slack = -1;            // GFM index of the voltage source (GFM islands)
+    double load_est_kw = 0, demand_kw = 0, q_total_kvar = 0;
+  };
+  // Steps 1-2 of advance(): the islands, the injections and the first AC solution.
+  std::map<int, IslandRun> startIslands(const gridsim::Topology& topology,
+                                        const std::map<int, std::pair<double, double>>& meter,
+                                        const std::vector<double>& pv_available_kw,
+                                        const std::vector<double>& f_shift_hz, StepPhysics& out);
+  double shiftOf(const std::vector<double>& f_shift_hz, int g) const;
+  // The run's groups as pieces merged at t = 0; returns the open piece.
+  int addRun(IntervalIslands& islands, const IslandRun& run, const std::vector<double>& f_shift_hz) const;
+  // Angle (deg) of a block's terminal bus against its island's voltage source in the last
+  // AC solution: the network's drop, 0 without a solution there.
+  double terminalOffsetDeg(const std::string& bus, const IslandRun* run) const;
+  void setGfmInjection(int g, double p_kw, double q_kvar);
+  powerflow::PowerFlowResult solvePowerFlow();
 
   const scenario::Scenario& s_;
   PhysicsOptions opt_;
@@ -175,7 +224,7 @@ class FeederPhysics {
   std::map<std::pair<std::string, int>, std::pair<double, double>> last_v_;  // (bus, phase) -> |V|, angle
   StepPhysics last_;
   int ac_failures_ = 0;
-  std::map<int, double> settled_f_hz_;  // island -> settled frequency (settleForSync)
+  std::unique_ptr<IntervalIslands> pending_;  // synchronize()'s closes for the next advance()
 };
 
 }  // namespace gei::physics

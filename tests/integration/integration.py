@@ -60,7 +60,12 @@ def run(scenario, domain, *extra, expect_rc=0):
 
 def test_lockstep_sequence():
     """grid_sim + utility + 5 agents for 4 steps: the message sequence, step by step."""
-    r = run(FIVE, 131)
+    check_lockstep_sequence(run(FIVE, 131))
+    print("PASS lockstep sequence")
+
+
+def check_lockstep_sequence(r):
+    """The five-house scenario's recorded message sequence, step by step."""
     s = json.loads((r / "summary.json").read_text())
     check(s["steps"] == 4 and s["houses"] == 5, f"summary steps/houses: {s['steps']}/{s['houses']}")
     check(s["absent_houses"] == [], f"no house may be absent: {s['absent_houses']}")
@@ -119,13 +124,16 @@ def test_lockstep_sequence():
     check(by_block["G1"][0] == 1 and by_block["G2"][0] == 1, "GFM blocks energized at 09:00")
     check(s["block_energized_at"]["B4"] is not None, "B4 (next to BESS1) energized")
     check(len(s["houses_restored"]) == 4, "houses_restored has one count per step")
-    print("PASS lockstep sequence")
 
 
 def test_deterministic():
     """Two runs of the same scenario and seed: identical files but for wall-clock fields."""
-    a = run(FIVE, 132)
-    b = run(FIVE, 133)
+    files = check_same_results(run(FIVE, 132), run(FIVE, 133))
+    print(f"PASS deterministic ({len(files)} CSV files and summary.json identical)")
+
+
+def check_same_results(a, b):
+    """Two run folders hold the same CSVs and summary apart from wall-clock fields."""
     files = sorted(p.name for p in a.glob("*.csv"))
     check(len(files) >= 10, f"only {files} recorded")
     for name in files:
@@ -134,8 +142,10 @@ def test_deterministic():
     for key in WALL_FIELDS:
         sa.pop(key, None)
         sb.pop(key, None)
-    check(sa == sb, "summary.json differs apart from wall-clock fields")
-    print(f"PASS deterministic ({len(files)} CSV files and summary.json identical)")
+    if sa != sb:
+        diff = [k for k in sorted(set(sa) | set(sb)) if sa.get(k) != sb.get(k)]
+        fail(f"summary.json differs apart from wall-clock fields, in {diff}")
+    return files
 
 
 def test_house_never_starts():

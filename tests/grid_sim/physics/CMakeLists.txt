@@ -1,1 +1,1 @@
-gei_test(physics_tests SOURCES FeederPhysicsTest.cpp DEPS gei_physics gei_scenario LABELS unit)
+gei_test(physics_tests SOURCES FeederPhysicsTest.cpp IntervalIslandsTest.cpp DEPS gei_physics gei_scenario LABELS unit)

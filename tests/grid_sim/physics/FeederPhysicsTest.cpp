@@ -181,7 +181,7 @@ TEST_F(physics_FeederPhysics, SswRefusedAtHalfHertzAndClosesWithinLimits) {
   EXPECT_TRUE(topo.switchClosed(sw("S7")));
 }
 
-TEST_F(physics_FeederPhysics, SynchronizerSeesTheIntervalsSettledFrequencies) {
+TEST_F(physics_FeederPhysics, SynchronizerClosesWhenTheSimulatedIslandsMeetTheWindow) {
   FeederPhysics phys = FeederPhysics::fromScenario(s_);
   Topology topo(s_);
   twoIslands(topo);
@@ -189,19 +189,67 @@ TEST_F(physics_FeederPhysics, SynchronizerSeesTheIntervalsSettledFrequencies) {
   EXPECT_TRUE(topo.joinsTwoIslands(sw("S7")));
   EXPECT_FALSE(topo.joinsTwoIslands(sw("S5")));  // already closed
   EXPECT_NE(phys.syncCheck(sw("S7"), topo).find("frequency difference"), std::string::npos);
-  // This interval's shifts bring both to the same settled frequency: the synchronizer,
-  // acting once they have settled, may close.
-  phys.settleForSync(topo, {}, std::vector<double>(s_.pvs.size(), 0.0), {0.0, 0.0});
-  EXPECT_EQ(phys.syncCheck(sw("S7"), topo), "");
-  // A served load in one island only: the settled frequencies differ by its droop.
+  // The shifts kept: 0.5 Hz apart over the whole interval.
+  const auto no_pv = std::vector<double>(s_.pvs.size(), 0.0);
+  {
+    Topology t = topo;
+    const auto c = phys.synchronize(t, {"S7"}, {}, no_pv, {0.25, -0.25}, s_.dt_s);
+    ASSERT_EQ(c.size(), 1u);
+    EXPECT_FALSE(c[0].closed);
+    EXPECT_NE(c[0].reason.find("frequency difference above the limit"), std::string::npos) << c[0].reason;
+    EXPECT_NE(c[0].reason.find("0.500"), std::string::npos) << c[0].reason;
+    EXPECT_FALSE(t.switchClosed(sw("S7")));
+  }
+  // A served load in one island: it comes in with the close.
   ASSERT_TRUE(topo.pickUp({38}).empty());
-  const Meter heavy{{38, {20.0, 2.0}}};
-  phys.settleForSync(topo, heavy, std::vector<double>(s_.pvs.size(), 0.0), {0.0, 0.0});
-  const std::string why = phys.syncCheck(sw("S7"), topo);
-  EXPECT_NE(why.find("frequency difference"), std::string::npos) << why;
-  // advance() clears the settled view.
-  step(phys, topo, {}, {0.25, -0.25});
-  EXPECT_NE(phys.syncCheck(sw("S7"), topo).find("0.500"), std::string::npos);
+  // This interval's shifts bring both towards 60 Hz: the synchronizer waits until the
+  // slip is inside 0.3 Hz and the angle inside 20 deg, then closes.
+  const Meter light{{38, {2.0, 0.2}}};
+  const auto c = phys.synchronize(topo, {"S7"}, light, no_pv, {0.0, 0.0}, s_.dt_s);
+  ASSERT_EQ(c.size(), 1u);
+  ASSERT_TRUE(c[0].closed) << c[0].reason;
+  EXPECT_TRUE(topo.switchClosed(sw("S7")));
+  EXPECT_GT(c[0].t_close_s, 0.0);
+  EXPECT_LT(c[0].t_close_s, s_.dt_s);
+  EXPECT_LE(std::abs(c[0].angle_deg), s_.synchronism.angle_deg + 1e-9);
+  EXPECT_LE(std::abs(c[0].slip_hz), s_.synchronism.frequency_hz + 1e-9);
+  // The interval runs as two islands up to the close: each GFM starts from its own
+  // island's frequency (60.25 and 59.75 Hz), not their merged mean, and ends as one.
+  const auto& r = step(phys, topo, light, {0.0, 0.0});
+  ASSERT_TRUE(r.ac_converged) << r.ac_message;
+  EXPECT_NEAR(r.gfms[0].f_start_hz, 60.25, 1e-6);
+  EXPECT_NEAR(r.gfms[1].f_start_hz, 59.75, 1e-6);
+  EXPECT_EQ(r.gfms[0].f_hz, r.gfms[1].f_hz);
+  EXPECT_EQ(r.gfms[0].island, r.gfms[1].island);
+}
+
+TEST_F(physics_FeederPhysics, SynchronizerRefusesAnAngleOutsideTheWindowAllInterval) {
+  // As EqualFrequenciesNeedTheSynchronizerSlip: the islands ~36 deg apart and both at
+  // 60 Hz; without a speed bias the angle never comes within 20 deg in the interval.
+  auto run = [&](double assist_hz) {
+    PhysicsOptions o;
+    o.assist_slip_hz = assist_hz;
+    FeederPhysics phys = FeederPhysics::fromScenario(s_, o);
+    Topology topo(s_);
+    twoIslands(topo);
+    step(phys, topo, {}, {0.001, 0.0});
+    step(phys, topo, {}, {0.0, 0.0});
+    auto c = phys.synchronize(topo, {"S7"}, {}, std::vector<double>(s_.pvs.size(), 0.0), {0.0, 0.0}, s_.dt_s);
+    EXPECT_EQ(topo.switchClosed(sw("S7")), c.at(0).closed);
+    const auto& r = step(phys, topo, {}, {0.0, 0.0});
+    EXPECT_EQ(r.gfms[0].island == r.gfms[1].island, c.at(0).closed);
+    return c.at(0);
+  };
+  const auto plain = run(0.0);
+  EXPECT_FALSE(plain.closed);
+  EXPECT_NE(plain.reason.find("angle difference outside"), std::string::npos) << plain.reason;
+  EXPECT_NE(plain.reason.find("whole 900.0 s window"), std::string::npos) << plain.reason;
+  // With the auto-synchronizer's bias it slips into the window and closes inside it.
+  const auto biased = run(0.05);
+  EXPECT_TRUE(biased.closed) << biased.reason;
+  EXPECT_NE(biased.bias_hz, 0.0);
+  EXPECT_GT(biased.t_close_s, 0.0);
+  EXPECT_LE(std::abs(biased.angle_deg), s_.synchronism.angle_deg + 1e-9);
 }
 
 TEST_F(physics_FeederPhysics, MergedGfmsShareEachPhaseByRating) {

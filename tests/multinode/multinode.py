@@ -1,0 +1,161 @@
+#!/usr/bin/env python3
+"""Multi-node runs: every node its own network namespace (launch_scripts/multinode.sh).
+
+Usage: multinode.py TEST (see TESTS below). Needs root and network namespaces; without
+them a test reports itself skipped (exit 77) with the reason. As root with namespaces
+available, every test runs.
+"""
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests/integration"))
+from integration import FIVE, HOUSES, check, check_lockstep_sequence, check_same_results, fail, rows, run, variant  # noqa: E402
+
+MULTINODE = ROOT / "launch_scripts/multinode.sh"
+DEFAULT = ROOT / "data/scenarios/ieee123_blackstart.yaml"
+SKIP = 77
+
+
+def skip_unless_namespaces():
+    if os.geteuid() != 0:
+        print("SKIP: multi-node runs need root (network namespaces)")
+        sys.exit(SKIP)
+    probe = f"geiprobe{os.getpid()}"
+    p = subprocess.run(["ip", "netns", "add", probe], capture_output=True, text=True)
+    if p.returncode != 0:
+        print(f"SKIP: network namespaces are not available here: {p.stderr.strip()}")
+        sys.exit(SKIP)
+    subprocess.run(["ip", "netns", "del", probe], check=True)
+
+
+def namespaces():
+    p = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True, check=True)
+    return {line.split()[0] for line in p.stdout.splitlines() if line.strip()}
+
+
+def multinode(scenario, nodes, *extra, expect_rc=0, out=None):
+    out = out or pathlib.Path(tempfile.mkdtemp(prefix="gei_mn_"))
+    cmd = [str(MULTINODE), str(scenario), "--nodes", str(nodes), "--out", str(out), *extra]
+    print("$", " ".join(cmd), flush=True)
+    before = namespaces()
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=1500)
+    print(p.stdout)
+    check(p.returncode == expect_rc, f"multinode.sh exit code {p.returncode}, expected {expect_rc}")
+    left = namespaces() - before
+    check(not left, f"namespaces left behind: {sorted(left)}")
+    return out
+
+
+def node_map(out):
+    return {int(r["house"]): int(r["node"]) for r in rows(out, "node_map.csv")}
+
+
+def test_small():
+    """Five houses over 3 nodes for 4 steps: the message sequence, and the single host's files."""
+    skip_unless_namespaces()
+    m = multinode(FIVE, 3)
+    check_lockstep_sequence(m)
+    where = node_map(m)
+    check(sorted(where) == HOUSES and set(where.values()) == {1, 2}, f"houses spread over nodes 1-2: {where}")
+    # A house's private log is written on its own node, and nowhere else.
+    for h, k in where.items():
+        check((m / f"nodes/{k}/houses/house_{h}.csv").is_file(), f"house {h}'s private log on node {k}")
+        for other in (0, 1, 2):
+            if other != k:
+                check(not (m / f"nodes/{other}/houses/house_{h}.csv").exists(), f"house {h}'s log also on node {other}")
+    check(not (m / "houses").exists(), "no house data in node 0's folder")
+    single = run(FIVE, 141)
+    files = check_same_results(single, m)
+    print(f"PASS multinode small ({len(files)} CSV files and summary.json as on one host)")
+
+
+def test_node_map_and_bad_input():
+    """A node map places houses; bad options and maps are refused with exit 2."""
+    skip_unless_namespaces()
+    bad = [(["--nodes", "1"], "--nodes expects"), (["--nodes", "3", "--cut-node", "7", "--cut-at-step", "1"], "--cut-node expects"),
+           (["--nodes", "3", "--bogus"], "unknown option"), (["--nodes", "3", "--loss-node", "1", "--loss-pct", "0"], "--loss-pct expects")]
+    for extra, words in bad:
+        p = subprocess.run([str(MULTINODE), str(FIVE), "--out", tempfile.mkdtemp(prefix="gei_mn_"), *extra],
+                           capture_output=True, text=True, timeout=60)
+        check(p.returncode == 2 and words in p.stderr, f"{extra}: exit {p.returncode}, stderr {p.stderr!r}")
+    mp = pathlib.Path(tempfile.mkdtemp(prefix="gei_mn_")) / "map.txt"
+    mp.write_text("38 5\n")
+    p = subprocess.run([str(MULTINODE), str(FIVE), "--nodes", "3", "--node-map", str(mp), "--out", tempfile.mkdtemp(prefix="gei_mn_")],
+                       capture_output=True, text=True, timeout=60)
+    check(p.returncode == 2 and "line 1" in p.stderr, f"node 5 of 3 refused: {p.returncode} {p.stderr!r}")
+    mp.write_text("# house node\n38 2\n50 2\n59 2\n90 2\n99 1\n")
+    m = multinode(FIVE, 3, "--node-map", str(mp))
+    check(node_map(m) == {38: 2, 50: 2, 59: 2, 90: 2, 99: 1}, f"node map followed: {node_map(m)}")
+    print("PASS multinode node map and bad input")
+
+
+def test_cut_link():
+    """Node 2's link down for one step: its houses are missed at the barrier deadline and named."""
+    skip_unless_namespaces()
+    sc = variant([("pacing_s: 0", "pacing_s: 1"), ("phase_deadline_s: 10", "phase_deadline_s: 3")], "cut")
+    m = multinode(sc, 3, "--cut-node", "2", "--cut-at-step", "1", "--cut-steps", "1", "--controller", "greedy")
+    cut = {h for h, k in node_map(m).items() if k == 2}
+    s = json.loads((m / "summary.json").read_text())
+    absent = {a["house"] for a in s["absent_houses"]}
+    check(cut and cut <= absent, f"node 2's houses {sorted(cut)} reported absent: {sorted(absent)}")
+    check(not (absent - cut), f"only node 2's houses absent: {sorted(absent)}")
+    log = (m / "logs/grid_sim.log").read_text()
+    check(all(f"house_{h} missing at the deadline" in log for h in cut), "grid_sim names each missed house")
+    faults = (m / "logs/faults.log").read_text()
+    check("link down at step 1" in faults and "link up at step 2" in faults, f"faults log: {faults!r}")
+    meter = rows(m, "MeterReading.csv")
+    check(len({x["step"] for x in meter}) == 4, "the run went on for 4 steps")
+    print(f"PASS multinode cut link (houses {sorted(cut)} missed)")
+
+
+def test_interrupted():
+    """Ctrl-C mid-run removes every namespace and process; the next run works."""
+    skip_unless_namespaces()
+    sc = variant([("pacing_s: 0", "pacing_s: 2")], "interrupted")
+    out = pathlib.Path(tempfile.mkdtemp(prefix="gei_mn_"))
+    before = namespaces()
+    p = subprocess.Popen([str(MULTINODE), str(sc), "--nodes", "3", "--out", str(out)],
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.time() + 120
+    log = out / "logs/grid_sim.log"
+    while time.time() < deadline and not (log.exists() and "] step 1/" in log.read_text()):
+        time.sleep(0.5)
+    check(log.exists() and "] step 1/" in log.read_text(), "the run reached step 1")
+    check(len(namespaces() - before) == 4, f"4 namespaces while running: {sorted(namespaces() - before)}")
+    p.send_signal(signal.SIGINT)
+    text, _ = p.communicate(timeout=60)
+    print(text)
+    check(p.returncode == 130, f"exit code {p.returncode} after Ctrl-C, expected 130")
+    check(namespaces() == before, f"namespaces left: {sorted(namespaces() - before)}")
+    ps = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
+    check(str(out) not in ps, "a process of the interrupted run is still alive")
+    check_lockstep_sequence(multinode(FIVE, 3))
+    print("PASS multinode interrupted, then a clean run")
+
+
+def test_default():
+    """The default scenario over 4 nodes: the paper's narrative holds."""
+    skip_unless_namespaces()
+    m = multinode(DEFAULT, 4, out=pathlib.Path(os.environ["GEI_MULTINODE_OUT"]) if "GEI_MULTINODE_OUT" in os.environ else None)
+    p = subprocess.run([sys.executable, str(ROOT / "tests/e2e/check_paper_narrative.py"), str(m)], text=True)
+    check(p.returncode == 0, "the paper's narrative checks fail on the 4-node run")
+    counts = {}
+    for k in node_map(m).values():
+        counts[k] = counts.get(k, 0) + 1
+    check(sorted(counts) == [1, 2, 3], f"houses on nodes 1-3: {counts}")
+    print(f"PASS multinode default (houses per node {counts})")
+
+
+TESTS = {f.__name__[5:]: f for f in (test_small, test_node_map_and_bad_input, test_cut_link, test_interrupted, test_default)}
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2 or sys.argv[1] not in TESTS:
+        fail(f"usage: multinode.py {{{'|'.join(TESTS)}}}")
+    TESTS[sys.argv[1]]()
