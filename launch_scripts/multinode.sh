@@ -71,6 +71,9 @@ command -v fast-discovery-server > /dev/null || die "fast-discovery-server not f
 [[ $(id -u) -eq 0 ]] || die "network namespaces need root (ip netns); run as root, or use run_scenario.sh for one host"
 command -v ip > /dev/null || die "the ip command (iproute2) is missing"
 
+mkdir -p "$out/logs" || die "cannot make the output folder '$out'"
+out="$(cd "$out" && pwd)"
+
 # Names this run owns: namespaces gei<tag>-n<k> and gei<tag>-br, bridge br0 and links
 # vb<k> inside the bridge namespace, eth0 inside each node.
 tag=$(( $$ % 100000 ))
@@ -80,13 +83,22 @@ made_ns=()
 declare -A pid_name=()
 pids=()
 watch_pids=()
+links_made=0
 cleanup() {
-  local p ns
+  local p ns k
   for p in "${watch_pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
   sleep 1
   for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
   wait 2>/dev/null
+  # What crossed each node's link (bridge side: rx is what the node sent).
+  if (( links_made > 0 )) && [[ -d "$out/logs" ]]; then
+    { echo "node,sent_bytes,sent_packets,received_bytes,received_packets"
+      for (( k = 0; k < links_made; k++ )); do
+        ip netns exec "$br_ns" sh -c "cd /sys/class/net/vb$k/statistics && echo $k,\$(cat rx_bytes),\$(cat rx_packets),\$(cat tx_bytes),\$(cat tx_packets)" 2>/dev/null
+      done; } > "$out/logs/links.csv"
+  fi
+  links_made=0
   for ns in "${made_ns[@]}"; do ip netns del "$ns" 2>/dev/null; done
   made_ns=()
 }
@@ -132,13 +144,12 @@ for k in $(seq 0 $((nodes - 1))); do
   made_ns+=("$ns")
   ip -n "$br_ns" link add "vb$k" type veth peer name eth0 netns "$ns" || fail "cannot make the link of node $k"
   ip -n "$br_ns" link set "vb$k" master br0 up
+  links_made=$((k + 1))
   ip -n "$ns" addr add "$(addr_of "$k")/24" dev eth0
   ip -n "$ns" link set eth0 up
   ip -n "$ns" link set lo up
 done
 
-mkdir -p "$out/logs"
-out="$(cd "$out" && pwd)"
 houses=$("$bin/grid_sim" houses --scenario "$scenario") || exit 2
 domain=$(( (tag % 200) + 20 ))
 ds_port=$(( 11811 + domain ))

@@ -61,8 +61,11 @@ void useDiscoveryServer(DomainParticipantQos& qos, const std::string& address) {
 }
 
 // GEI_DDS_INTERFACE=IPv4 address (set by multinode.sh) binds the profile's UDPv4
-// transports to that interface only (the profile has no shared memory, which would let two
-// network namespaces of one machine talk around their links).
+// transports to that interface and the loopback (the profile has no shared memory, which
+// would let two network namespaces of one machine talk around their links). The loopback
+// stays inside the node's namespace; without it, Fast DDS 2.9 turns a peer's address that
+// is local into 127.0.0.1 and then filters that out, so participants of one node (and the
+// Discovery Server's clients on its node) never match (eProsima/Fast-DDS#3733).
 void bindToInterface(DomainParticipantQos& qos, const std::string& address) {
   eprosima::fastrtps::rtps::Locator_t probe;
   if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(probe, address) ||
@@ -74,7 +77,7 @@ void bindToInterface(DomainParticipantQos& qos, const std::string& address) {
     auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t);
     if (!udp) continue;
     auto mine = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(*udp);
-    mine->interfaceWhiteList = {address};
+    mine->interfaceWhiteList = {address, "127.0.0.1"};
     t = mine;
     bound = true;
   }

@@ -71,6 +71,9 @@ def test_small():
             if other != k:
                 check(not (m / f"nodes/{other}/houses/house_{h}.csv").exists(), f"house {h}'s log also on node {other}")
     check(not (m / "houses").exists(), "no house data in node 0's folder")
+    # Every node spoke over its own link.
+    links = {int(r["node"]): int(r["sent_packets"]) for r in rows(m, "logs/links.csv")}
+    check(sorted(links) == [0, 1, 2] and all(n > 0 for n in links.values()), f"packets sent per node link: {links}")
     single = run(FIVE, 141)
     files = check_same_results(single, m)
     print(f"PASS multinode small ({len(files)} CSV files and summary.json as on one host)")
