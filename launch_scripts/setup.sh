@@ -22,7 +22,7 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools openjdk-17-jre-headless
   libeigen3-dev libsuitesparse-dev coinor-libipopt-dev coinor-libcbc-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libgtest-dev
-  python3 python3-matplotlib python3-numpy
+  python3 python3-matplotlib python3-numpy python3-yaml
   iproute2 nftables
 )
 missing=()

@@ -6,3 +6,9 @@ foreach(t small node_map_and_bad_input cut_link interrupted default)
            WORKING_DIRECTORY ${GEI_SOURCE_ROOT})
   set_tests_properties(multinode_${t} PROPERTIES LABELS multinode TIMEOUT 1500 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endforeach()
+# The scale-up scenario generator: K houses per load bus, a valid scenario (grid_sim loads
+# it) with 85 K unique houses.
+add_test(NAME scaled_scenario
+         COMMAND bash -c "set -e; d=$(mktemp -d); launch_scripts/make_scaled_scenario.py --houses-per-bus 4 --out $d/x4.yaml; n=$('${CMAKE_BINARY_DIR}/bin/grid_sim' houses --scenario $d/x4.yaml | wc -w); u=$('${CMAKE_BINARY_DIR}/bin/grid_sim' houses --scenario $d/x4.yaml | tr ' ' '\\n' | sort -u | grep -c .); rm -rf $d; echo \"$n houses, $u unique\"; test $n -eq 340 -a $u -eq 340"
+         WORKING_DIRECTORY ${GEI_SOURCE_ROOT})
+set_tests_properties(scaled_scenario PROPERTIES LABELS integration)
