@@ -18,18 +18,20 @@
 #                             take node n's link down when step K begins and up again
 #                             M steps later (default 1; 0 = never)
 #   --loss-node n --loss-pct P   drop P % of the packets node n sends (nftables numgen)
+#   --rate-node n --rate-kbit R  cap what node n sends at R kbit/s (tc tbf, 200 ms queue);
+#                             the kernel has no netem, so there is no fixed delay
 # Results land in DIR as with run_scenario.sh (node 0's logs in DIR/logs); node n's files
 # (its houses' logs and private logs) in DIR/nodes/<n>/. Namespaces, links and processes
 # are removed on exit, Ctrl-C and failure. Needs root and network namespaces (exit 2).
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,24p' "$0"; }
+usage() { sed -n '2,26p' "$0"; }
 die() { echo "multinode.sh: $*" >&2; exit 2; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 scenario="$1"; shift
 nodes=3; out=""; node_map=""; controller=""; bin="$root/build/bin"; utility_opts=(); subnet=""
-cut_node=""; cut_at=""; cut_steps=1; loss_node=""; loss_pct=""
+cut_node=""; cut_at=""; cut_steps=1; loss_node=""; loss_pct=""; rate_node=""; rate_kbit=""
 need() { [[ $# -ge 2 && -n "$2" ]] || die "option $1 needs a value"; }
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -45,6 +47,8 @@ while [[ $# -gt 0 ]]; do
     --cut-steps) need "$@"; cut_steps="$2"; shift 2 ;;
     --loss-node) need "$@"; loss_node="$2"; shift 2 ;;
     --loss-pct) need "$@"; loss_pct="$2"; shift 2 ;;
+    --rate-node) need "$@"; rate_node="$2"; shift 2 ;;
+    --rate-kbit) need "$@"; rate_kbit="$2"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "multinode.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -63,6 +67,11 @@ if [[ -n "$loss_node$loss_pct" ]]; then
   is_uint "$loss_node" && (( loss_node < nodes )) || die "--loss-node expects a node in 0..$((nodes - 1)), got '$loss_node'"
   is_uint "$loss_pct" && (( loss_pct >= 1 && loss_pct <= 100 )) || die "--loss-pct expects an integer percentage 1..100, got '$loss_pct'"
   command -v nft > /dev/null || die "--loss-pct needs nftables' nft (apt-get install nftables; launch_scripts/setup.sh does)"
+fi
+if [[ -n "$rate_node$rate_kbit" ]]; then
+  is_uint "$rate_node" && (( rate_node < nodes )) || die "--rate-node expects a node in 0..$((nodes - 1)), got '$rate_node'"
+  is_uint "$rate_kbit" && (( rate_kbit >= 8 )) || die "--rate-kbit expects an integer rate >= 8 (kbit/s), got '$rate_kbit'"
+  command -v tc > /dev/null || die "--rate-kbit needs iproute2's tc"
 fi
 for exe in grid_sim utility_controller gei_agent; do
   [[ -x "$bin/$exe" ]] || die "$bin/$exe missing; run launch_scripts/setup.sh"
@@ -209,6 +218,11 @@ if [[ -n "$loss_node" ]]; then
     ip netns exec "$ns" nft add rule inet gei_loss out oifname eth0 numgen random mod 100 '<' "$loss_pct" drop ||
     fail "cannot install the packet loss rule on node $loss_node"
   echo "multinode: node $loss_node drops $loss_pct % of what it sends"
+fi
+if [[ -n "$rate_node" ]]; then
+  ip netns exec "$(ns_of "$rate_node")" tc qdisc add dev eth0 root tbf rate "${rate_kbit}kbit" burst 16kb latency 200ms ||
+    fail "cannot cap node $rate_node's link"
+  echo "multinode: node $rate_node sends at most $rate_kbit kbit/s"
 fi
 wait_step() {  # step index: grid_sim has started it
   local k="$1"

@@ -1,0 +1,141 @@
+#!/usr/bin/env python3
+"""Scale benchmark: the default scenario with 1, 2, 4 (8) houses per load bus, over
+multinode.sh nodes (at most 90 houses a node), printing per size: start-up until every
+participant matched, per-phase coordination overhead (passive houses, greedy: the
+runtime's own cost), the MPC's model size and per-step times (100 % GEI, MPC), the
+summed peak proportional set size of every process (PSS, /proc/PID/smaps_rollup, so that
+shared library pages count once), house CPU per step and whole-run wall time.
+Prints its figures and asserts nothing. Needs root (network namespaces).
+
+  launch_scripts/bench_scale.sh [--sizes 1,2,4] [--out DIR] [--bin DIR] [--only coordination|mpc]
+"""
+import argparse
+import json
+import math
+import os
+import pathlib
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "launch_scripts"))
+from bench_runtime import cpu_s, procs_of  # noqa: E402
+
+HOUSES_PER_NODE = 90
+
+
+def pss_kb(pid):
+    try:
+        for line in open(f"/proc/{pid}/smaps_rollup"):
+            if line.startswith("Pss:"):
+                return int(line.split()[1])
+    except OSError:
+        pass
+    return 0
+
+
+def scenario(k, out_dir, changes):
+    base = out_dir / f"x{k}.yaml"
+    subprocess.run([sys.executable, str(ROOT / "launch_scripts/make_scaled_scenario.py"), "--houses-per-bus", str(k),
+                    "--out", str(base)], check=True, stdout=subprocess.DEVNULL)
+    text = base.read_text()
+    for old, new in changes:
+        if not re.search(old, text, flags=re.M):
+            sys.exit(f"bench_scale: '{old}' not in {base}")
+        text = re.sub(old, new, text, flags=re.M)
+    path = out_dir / f"x{k}_{abs(hash(tuple(changes))) % 10000}.yaml"
+    path.write_text(text)
+    return path
+
+
+def run(sc, out, nodes, binary):
+    cmd = [str(ROOT / "launch_scripts/multinode.sh"), str(sc), "--nodes", str(nodes), "--out", str(out), "--bin", str(binary)]
+    t0 = time.time()
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    peak_pss, house_cpu = {}, {}
+    while p.poll() is None:
+        for pid in procs_of(out):
+            peak_pss[pid] = max(peak_pss.get(pid, 0), pss_kb(pid))
+            c = cpu_s(pid)
+            try:
+                is_house = b"gei_agent" in pathlib.Path(f"/proc/{pid}/cmdline").read_bytes()
+            except OSError:
+                is_house = False
+            if c is not None and is_house:
+                house_cpu[pid] = c
+        time.sleep(0.5)
+    wall = time.time() - t0
+    s = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else None
+    return p.returncode, wall, s, sum(peak_pss.values()), len(peak_pss), house_cpu
+
+
+def loadavg():
+    return open("/proc/loadavg").read().split()[0]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sizes", default="1,2,4", help="houses per load bus, comma separated (1..6)")
+    ap.add_argument("--out", type=pathlib.Path, help="keep the runs here (default: a temporary folder)")
+    ap.add_argument("--bin", type=pathlib.Path, default=ROOT / "build/bin", help="the executables")
+    ap.add_argument("--only", choices=("coordination", "mpc"), help="one of the two runs per size")
+    a = ap.parse_args()
+    try:
+        sizes = [int(x) for x in a.sizes.split(",")]
+    except ValueError:
+        ap.error(f"--sizes expects integers separated by commas, got '{a.sizes}'")
+    if any(not 1 <= k <= 6 for k in sizes):
+        # 8 per bus (680 houses) is past the 512 houses the IDL sequences and the keyed
+        # topics' instance limits hold (idl/GeiTopics.idl, data/dds/gei_qos.xml).
+        ap.error("--sizes: each size must be in 1..6 (at most 512 houses: IDL and QoS instance limits)")
+    if os.geteuid() != 0:
+        print("bench_scale: needs root (multinode.sh makes network namespaces)", file=sys.stderr)
+        return 2
+    out = a.out or pathlib.Path(tempfile.mkdtemp(prefix="gei_scale_"))
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"bench_scale: {time.strftime('%Y-%m-%d %H:%M')}, {os.cpu_count()} cores, load {loadavg()}; runs in {out}")
+    for k in sizes:
+        houses = 85 * k
+        nodes = 1 + math.ceil(houses / HOUSES_PER_NODE)
+        print(f"{houses} houses ({k} per load bus), {nodes} nodes")
+        if a.only in (None, "coordination"):
+            sc = scenario(k, out, [(r"^gei_penetration_pct: .*$", "gei_penetration_pct: 0"), (r"^controller: .*$", "controller: greedy")])
+            rc, wall, s, pss, n, _ = run(sc, out / f"coord_x{k}", nodes, a.bin)
+            if rc != 0 or s is None:
+                print(f"  coordination run failed (exit code {rc}); logs in {out / f'coord_x{k}'}")
+            else:
+                ph = s["timing"]["phase_wall_s"]
+                per = ", ".join(f"{name} {1000 * ph[name] / s['steps']:.0f} ms" for name in ("ranges", "plan", "operation"))
+                print(f"  passive houses, greedy: start-up {s['timing']['startup_s']:.1f} s; per phase and step: {per}; "
+                      f"{n} processes, PSS {pss / 1024 / 1024:.2f} GiB; wall {wall:.0f} s; absent {len(s['absent_houses'])}")
+        if a.only in (None, "mpc"):
+            sc = scenario(k, out, [(r"^gei_penetration_pct: .*$", "gei_penetration_pct: 100"), (r"^controller: .*$", "controller: mpc")])
+            run_dir = out / f"mpc_x{k}"
+            rc, wall, s, pss, n, cpu = run(sc, run_dir, nodes, a.bin)
+            if rc != 0 or s is None:
+                print(f"  MPC run failed (exit code {rc}); logs in {run_dir}")
+                continue
+            size = ""
+            log = run_dir / "logs/utility.log"
+            m = re.findall(r"rows (\d+), columns (\d+), integers (\d+)", log.read_text()) if log.exists() else []
+            if m:
+                rows_, cols, ints = (max(int(x[i]) for x in m) for i in range(3))
+                size = f"MILP up to {rows_} rows, {cols} columns, {ints} integers; "
+            mpc = s.get("mpc", {})
+            hs = sorted(cpu.values())
+            per_step = statistics.median(hs) / s["steps"] * 1000 if hs else float("nan")
+            print(f"  100 % GEI, MPC: start-up {s['timing']['startup_s']:.1f} s; {size}per step median {mpc.get('median_s', float('nan')):.1f} s, "
+                  f"max {mpc.get('max_s', float('nan')):.1f} s; house CPU {per_step:.0f} ms per step (median); "
+                  f"{n} processes, PSS {pss / 1024 / 1024:.2f} GiB; wall {wall:.0f} s; restored {s['restored_load_kwh']:.1f} kWh; "
+                  f"violations {s['limit_violations']['total']}; absent {len(s['absent_houses'])}")
+    print(f"bench_scale: done, load {loadavg()}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
