@@ -11,15 +11,20 @@
 #   --kill-house ID --kill-after S   fault injection: kill that agent S seconds after start
 #   --utility-opt OPT         pass OPT on to utility_controller run (repeatable), e.g.
 #                             --utility-opt --snapshots (MILP inputs to DIR/snapshots)
+#   --secure                  DDS Security: certificates and permissions per participant
+#                             (make_security.sh, into DIR/security unless --security-dir),
+#                             encrypted data, unicast discovery towards grid_sim and the
+#                             utility (no Discovery Server: Fast DDS 2.9's aborts secured)
+#   --security-dir D          reuse (or write) the security files in D
 # Every process's log lands in DIR/logs. On Ctrl-C or a failure every child is stopped by
 # its PID. Exit code: 0 when every process ended well, else the first failure's code.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,17p' "$0"; }
+usage() { sed -n '2,22p' "$0"; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 scenario="$1"; shift
 out=""; controller=""; domain=$(( ($$ % 200) + 20 )); discovery=server; ds_port=""
-bin="$root/build/bin"; skip_house=""; kill_house=""; kill_after=""; utility_opts=()
+bin="$root/build/bin"; skip_house=""; kill_house=""; kill_after=""; utility_opts=(); secure=0; security_dir=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) out="$2"; shift 2 ;;
@@ -32,6 +37,8 @@ while [[ $# -gt 0 ]]; do
     --kill-house) kill_house="$2"; shift 2 ;;
     --kill-after) kill_after="$2"; shift 2 ;;
     --utility-opt) utility_opts+=("$2"); shift 2 ;;
+    --secure) secure=1; shift ;;
+    --security-dir) security_dir="$2"; secure=1; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "run_scenario.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;;
   esac
@@ -62,7 +69,21 @@ cleanup() {
 on_signal() { echo "run_scenario.sh: interrupted; stopping all processes" >&2; cleanup; exit 130; }
 trap on_signal INT TERM
 
-if [[ "$discovery" == server ]]; then
+if [[ $secure -eq 1 ]]; then
+  security_dir="${security_dir:-$out/security}"
+  "$root/launch_scripts/make_security.sh" "$scenario" "$security_dir" --bin "$bin" > "$out/logs/make_security.out" 2>&1 ||
+    { cat "$out/logs/make_security.out" >&2; exit 2; }
+  export GEI_SECURITY_DIR="$(cd "$security_dir" && pwd)"
+  # Unicast discovery: every house announces itself to the two hubs' fixed ports, and the
+  # hubs to every house's (participant ids 0, 1 and 2.. in start order), so that each side
+  # knows the other before the authentication handshake begins (Fast DDS 2.9 ignores a
+  # handshake from a participant it has not discovered: eProsima/Fast-DDS#5071).
+  hub_peers="127.0.0.1:$((7400 + 250 * domain + 10)),127.0.0.1:$((7400 + 250 * domain + 12))"
+  all_peers="$hub_peers"
+  n_houses=$(wc -w <<< "$houses")
+  for (( i = 2; i < n_houses + 2; i++ )); do all_peers+=",127.0.0.1:$((7400 + 250 * domain + 10 + 2 * i))"; done
+  discovery=unicast
+elif [[ "$discovery" == server ]]; then
   # The server binary itself (not the fastdds python wrapper), so that its PID is the
   # process to stop.
   fast-discovery-server -i 0 -l 127.0.0.1 -p "$ds_port" > "$out/logs/discovery_server.out" 2>&1 &
@@ -71,8 +92,14 @@ if [[ "$discovery" == server ]]; then
   sleep 0.5
 fi
 
+next_id=0  # RTPS participant ids in secure mode: grid_sim 0, utility 1, houses 2..
 start() {  # name, command...
   local name="$1"; shift
+  if [[ $secure -eq 1 ]]; then
+    export GEI_DDS_PARTICIPANT_ID=$next_id
+    if (( next_id < 2 )); then export GEI_DDS_PEERS="$all_peers"; else export GEI_DDS_PEERS="$hub_peers"; fi
+    next_id=$((next_id + 1))
+  fi
   "$@" > "$out/logs/$name.out" 2>&1 &
   pids+=($!)
   pid_name[$!]="$name"

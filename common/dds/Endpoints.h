@@ -19,15 +19,36 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "common/dds/Participant.h"
+#include "idl/GeiTopics.h"
 
 namespace gei::dds {
 
 // The DDS topic that carries one house's samples of a per-house topic.
 inline std::string houseTopic(const std::string& topic_name, int house_id) {
   return topic_name + ".house_" + std::to_string(house_id);
+}
+
+// The house a sample of a per-house topic belongs to: its house_id; for a StepDone, the id
+// in its participant name "house_<id>" (-1 for any other name).
+template <class Sample>
+int houseOf(const Sample& s) {
+  if constexpr (std::is_same_v<Sample, gei::msg::StepDone>) {
+    const std::string& name = s.participant();
+    constexpr std::string_view prefix = "house_";
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) return -1;
+    int id = 0;
+    for (size_t i = prefix.size(); i < name.size(); ++i) {
+      if (name[i] < '0' || name[i] > '9' || id > 100000000) return -1;
+      id = id * 10 + (name[i] - '0');
+    }
+    return id;
+  } else {
+    return s.house_id();
+  }
 }
 
 // Where an endpoint's QoS comes from and which partition it is in.
@@ -175,7 +196,7 @@ class HouseReader {
 
  private:
   std::vector<Sample> ownOnly(std::vector<Sample> all) const {
-    std::erase_if(all, [this](const Sample& s) { return s.house_id() != house_id_; });
+    std::erase_if(all, [this](const Sample& s) { return houseOf(s) != house_id_; });
     return all;
   }
   Reader<PubSubType> reader_;
@@ -194,7 +215,7 @@ class HouseWriter {
   }
   // False for a house it has no topic for, or when the middleware refused the sample.
   bool write(const Sample& s) {
-    const auto it = writers_.find(s.house_id());
+    const auto it = writers_.find(houseOf(s));
     return it != writers_.end() && it->second->write(s);
   }
   // Readers matched, summed over the houses' topics.

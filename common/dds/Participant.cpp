@@ -7,6 +7,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <mutex>
 
@@ -85,7 +86,95 @@ void bindToInterface(DomainParticipantQos& qos, const std::string& address) {
     throw std::runtime_error("GEI_DDS_INTERFACE is set but the QoS profile's transports are not UDPv4 alone");
 }
 
+const char* env(const char* name) {
+  const char* v = std::getenv(name);
+  return v != nullptr && *v != 0 ? v : nullptr;
+}
+
+std::vector<std::string> splitCommas(const std::string& text) {
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    const std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (!part.empty()) out.push_back(part);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return out;
+}
+
+// DDS Security's builtin plugins with the files of make_security.sh: DIR/ca.pem (identity
+// and permissions CA), DIR/governance.p7s, DIR/<identity>/{cert.pem,key.pem,permissions.p7s}.
+void useSecurity(DomainParticipantQos& qos, const std::string& dir, const std::string& identity) {
+  const std::string mine = dir + "/" + identity;
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"ca", dir + "/ca.pem"},
+      {"governance", dir + "/governance.p7s"},
+      {"certificate", mine + "/cert.pem"},
+      {"private key", mine + "/key.pem"},
+      {"permissions", mine + "/permissions.p7s"}};
+  for (const auto& [what, path] : files) {
+    if (FILE* f = std::fopen(path.c_str(), "r")) {
+      std::fclose(f);
+    } else {
+      throw std::runtime_error("DDS Security for '" + identity + "': cannot read its " + what + " '" + path +
+                               "' (launch_scripts/make_security.sh writes them)");
+    }
+  }
+  auto& p = qos.properties();
+  p.properties().emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.properties().emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + files[0].second);
+  p.properties().emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + files[2].second);
+  p.properties().emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", "file://" + files[3].second);
+  p.properties().emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.properties().emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", "file://" + files[0].second);
+  p.properties().emplace_back("dds.sec.access.builtin.Access-Permissions.governance", "file://" + files[1].second);
+  p.properties().emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", "file://" + files[4].second);
+  p.properties().emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
+eprosima::fastrtps::rtps::Locator_t ipv4Locator(const std::string& address, int port, const std::string& what) {
+  eprosima::fastrtps::rtps::Locator_t l;
+  if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(l, address) ||
+      eprosima::fastrtps::rtps::IPLocator::toIPv4string(l) != address || port <= 0 || port > 65535) {
+    throw std::runtime_error(what + ": expected an IPv4 address and a port in 1-65535, got '" + address + ":" +
+                             std::to_string(port) + "'");
+  }
+  l.port = static_cast<uint32_t>(port);
+  return l;
+}
+
+// Simple discovery by unicast only: announcements go to the peers' locators, this
+// participant listens on its own address at the well-known port of its id, no multicast.
+void useUnicastDiscovery(DomainParticipantQos& qos, int domain_id, int participant_id,
+                         const std::vector<std::string>& peers, const std::string& own_address) {
+  if (participant_id < 0 || participant_id > 119)
+    throw std::runtime_error("unicast discovery: the participant id must be in 0..119, got " + std::to_string(participant_id));
+  auto& b = qos.wire_protocol().builtin;
+  b.discovery_config.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE;
+  b.discovery_config.use_SIMPLE_EndpointDiscoveryProtocol = true;
+  b.initialPeersList.clear();
+  for (const auto& peer : peers) {
+    const auto colon = peer.rfind(':');
+    int port = -1;
+    try {
+      port = colon == std::string::npos ? -1 : std::stoi(peer.substr(colon + 1));
+    } catch (...) {
+      port = -1;
+    }
+    b.initialPeersList.push_back(ipv4Locator(peer.substr(0, colon), port, "GEI_DDS_PEERS entry '" + peer + "'"));
+  }
+  b.metatrafficMulticastLocatorList.clear();
+  b.metatrafficUnicastLocatorList.clear();
+  b.metatrafficUnicastLocatorList.push_back(
+      ipv4Locator(own_address, metatrafficPort(domain_id, participant_id), "this participant's metatraffic locator"));
+  qos.wire_protocol().participant_id = participant_id;
+}
+
 }  // namespace
+
+int metatrafficPort(int domain_id, int participant_id) { return 7400 + 250 * domain_id + 10 + 2 * participant_id; }
 
 Participant::Participant(const ParticipantOptions& options) : name_(options.name) {
   loadProfilesOnce(options.qos_file);
@@ -103,13 +192,39 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
   } else if (const char* nic = std::getenv("GEI_DDS_INTERFACE"); nic != nullptr && *nic != 0) {
     bindToInterface(qos, nic);
   }
-  if (const char* ds = std::getenv("GEI_DISCOVERY_SERVER"); ds != nullptr && *ds != 0) {
+  auto peers = options.peers;
+  if (const char* p = env("GEI_DDS_PEERS"); peers.empty() && p != nullptr) peers = splitCommas(p);
+  int id = options.participant_id;
+  if (const char* p = env("GEI_DDS_PARTICIPANT_ID"); id < 0 && p != nullptr) {
+    try {
+      id = std::stoi(p);
+    } catch (...) {
+      throw std::runtime_error(std::string("GEI_DDS_PARTICIPANT_ID='") + p + "': expected an integer in 0..119");
+    }
+  }
+  if (!peers.empty() || id >= 0) {
+    if (env("GEI_DISCOVERY_SERVER") != nullptr)
+      throw std::runtime_error("GEI_DDS_PEERS and GEI_DISCOVERY_SERVER are both set: choose one way of discovery");
+    const char* nic = env("GEI_DDS_INTERFACE");
+    useUnicastDiscovery(qos, options.domain_id, id, peers, nic != nullptr ? nic : "127.0.0.1");
+  } else if (const char* ds = env("GEI_DISCOVERY_SERVER")) {
     useDiscoveryServer(qos, ds);
   }
+  std::string security_dir = options.security_dir;
+  std::string identity = options.identity;
+  if (const char* d = env("GEI_SECURITY_DIR"); security_dir.empty() && d != nullptr) {
+    security_dir = d;
+    if (const char* i = env("GEI_SECURITY_IDENTITY"); identity.empty() && i != nullptr) identity = i;
+  }
+  if (!security_dir.empty()) useSecurity(qos, security_dir, identity.empty() ? options.name : identity);
   participant_ = factory->create_participant(static_cast<DomainId_t>(options.domain_id), qos);
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create DDS participant '" + options.name + "' on domain " +
-                             std::to_string(options.domain_id));
+                             std::to_string(options.domain_id) +
+                             (security_dir.empty() ? std::string{}
+                                                   : " (DDS Security from " + security_dir +
+                                                         ": a certificate, key or signed document was refused; "
+                                                         "Fast DDS says why on standard output)"));
   }
 }
 

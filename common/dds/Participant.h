@@ -15,6 +15,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace gei::dds {
 
@@ -25,7 +26,20 @@ struct ParticipantOptions {
   // Replaces the profile's transports when set: tests put Fast DDS's lossy test transport
   // (test_UDPv4TransportDescriptor) here to show that a lost datagram is repaired.
   std::shared_ptr<eprosima::fastdds::rtps::TransportDescriptorInterface> transport = nullptr;
+  // DDS Security: the folder make_security.sh wrote and the identity in it (default: name).
+  // Empty: GEI_SECURITY_DIR and GEI_SECURITY_IDENTITY, if set; else no security.
+  std::string security_dir = {};
+  std::string identity = {};
+  // Unicast-only discovery (no multicast, no Discovery Server): the peers' metatraffic
+  // locators "address:port" and this participant's RTPS id, which fixes its own ports.
+  // Empty / -1: GEI_DDS_PEERS ("a:p,a:p") and GEI_DDS_PARTICIPANT_ID, if set.
+  std::vector<std::string> peers = {};
+  int participant_id = -1;
 };
+
+// The metatraffic unicast port of RTPS participant `participant_id` in `domain_id` (the
+// RTPS well-known ports: 7400 + 250 domain + 10 + 2 id).
+int metatrafficPort(int domain_id, int participant_id);
 
 class Participant {
  public:

@@ -190,9 +190,12 @@ int AgentApp::run(const std::atomic<bool>& stop) {
   dds::Reader<SimClockPubSubType> clock_in(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kHouseClockPartition));
   dds::HouseReader<MeterStatusPubSubType> status_in(participant, "MeterStatus", house_id_);
   dds::HouseReader<DispatchSignalPubSubType> dispatch_in(participant, "DispatchSignal", house_id_);
-  dds::Writer<FlexibilityRangePubSubType> range_out(participant, "FlexibilityRange");
-  dds::Writer<MeterReadingPubSubType> meter_out(participant, "MeterReading");
-  dds::StepDoneWriter done_out(participant, me);
+  // Everything a house writes goes on its own topics, so that a permission names them.
+  dds::Writer<FlexibilityRangePubSubType> range_out(participant, dds::houseTopic("FlexibilityRange", house_id_),
+                                                    dds::EndpointOptions::profileOf("FlexibilityRange"));
+  dds::Writer<MeterReadingPubSubType> meter_out(participant, dds::houseTopic("MeterReading", house_id_),
+                                                dds::EndpointOptions::profileOf("MeterReading"));
+  dds::StepDoneWriter done_out(participant, me, dds::houseTopic("StepDone", house_id_));
   HouseLoop loop(scenario_, house_id_, *house_, *log_, range_out, meter_out, done_out, options_.out_dir);
 
   done_out.write(-1, 0, true, house_->hasGei() ? "gei" : "passive");

@@ -91,11 +91,14 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   dds::HouseWriter<MeterStatusPubSubType> status_out(participant, "MeterStatus", house_ids);
   // Every subscription is queued on the receive thread; this thread sleeps on `bell`.
   dds::Doorbell bell;
+  // The hubs' StepDone, and each house's on its own topic (what a house writes is its own).
   dds::QueuedReader<dds::Reader<StepDonePubSubType>> done_in(bell, participant, "StepDone");
-  dds::QueuedReader<dds::Reader<MeterReadingPubSubType>> meter_in(bell, participant, "MeterReading");
+  dds::QueuedReader<dds::AllHousesReader<StepDonePubSubType>> house_done_in(bell, participant, "StepDone", house_ids);
+  dds::QueuedReader<dds::AllHousesReader<MeterReadingPubSubType>> meter_in(bell, participant, "MeterReading", house_ids);
   dds::QueuedReader<dds::Reader<ControlPlanPubSubType>> plan_in(bell, participant, "ControlPlan");
   // The recorder's own subscriptions: what the houses and the utility tell each other.
-  dds::QueuedReader<dds::Reader<FlexibilityRangePubSubType>> range_in(bell, participant, "FlexibilityRange");
+  dds::QueuedReader<dds::AllHousesReader<FlexibilityRangePubSubType>> range_in(bell, participant, "FlexibilityRange",
+                                                                             house_ids);
   dds::QueuedReader<dds::AllHousesReader<DispatchSignalPubSubType>> dispatch_in(bell, participant, "DispatchSignal",
                                                                                house_ids);
 
@@ -122,7 +125,9 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   };
   // Takes every waiting sample, validates it, keeps it by step, and feeds the barrier.
   auto pump = [&] {
-    for (auto& d : done_in.takeAll()) {
+    auto done = done_in.takeAll();
+    for (auto& d : house_done_in.takeAll()) done.push_back(std::move(d));
+    for (auto& d : done) {
       if (d.step() >= 0) record(d.step()).done.push_back(d);
       if (!barrier.stepDone(d.participant(), d.step(), d.phase(), d.ok()))
         log_->debug("ignored StepDone {} step {} phase {}", d.participant(), d.step(), d.phase());

@@ -80,7 +80,8 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
   dds::QueuedReader<dds::Reader<SimClockPubSubType>> clock_in(bell, participant, "SimClock",
                                                               dds::EndpointOptions::inPartition(dds::kUtilityClockPartition));
   dds::QueuedReader<dds::Reader<GridStatePubSubType>> grid_in(bell, participant, "GridState");
-  dds::QueuedReader<dds::Reader<FlexibilityRangePubSubType>> range_in(ranges_bell, participant, "FlexibilityRange");
+  dds::QueuedReader<dds::AllHousesReader<FlexibilityRangePubSubType>> range_in(ranges_bell, participant, "FlexibilityRange",
+                                                                              scenario_.houseIds());
   dds::Writer<ControlPlanPubSubType> plan_out(participant, "ControlPlan");
   dds::HouseWriter<DispatchSignalPubSubType> dispatch_out(participant, "DispatchSignal", scenario_.houseIds());
   dds::StepDoneWriter done_out(participant, me);
