@@ -12,6 +12,9 @@
 #   --controller greedy|mpc   override the scenario's controller
 #   --bin DIR                 where the executables are (default build/bin)
 #   --utility-opt OPT         passed on to utility_controller run (repeatable)
+#   --secure                  DDS Security as run_scenario.sh --secure (files in DIR/security,
+#                             each house's key also copied to its node's folder); unicast
+#                             discovery between the hubs and the houses, no Discovery Server
 #   --subnet A.B.C            the /24 for the nodes (default: the first of 10.213.0 ..
 #                             10.250.0 that this machine neither routes nor uses)
 #   --cut-node n --cut-at-step K [--cut-steps M]
@@ -25,13 +28,13 @@
 # are removed on exit, Ctrl-C and failure. Needs root and network namespaces (exit 2).
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,26p' "$0"; }
+usage() { sed -n '2,29p' "$0"; }
 die() { echo "multinode.sh: $*" >&2; exit 2; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 scenario="$1"; shift
 nodes=3; out=""; node_map=""; controller=""; bin="$root/build/bin"; utility_opts=(); subnet=""
-cut_node=""; cut_at=""; cut_steps=1; loss_node=""; loss_pct=""; rate_node=""; rate_kbit=""
+cut_node=""; cut_at=""; cut_steps=1; loss_node=""; loss_pct=""; rate_node=""; rate_kbit=""; secure=0
 need() { [[ $# -ge 2 && -n "$2" ]] || die "option $1 needs a value"; }
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -41,6 +44,7 @@ while [[ $# -gt 0 ]]; do
     --controller) need "$@"; controller="$2"; shift 2 ;;
     --bin) need "$@"; bin="$2"; shift 2 ;;
     --utility-opt) need "$@"; utility_opts+=("$2"); shift 2 ;;
+    --secure) secure=1; shift ;;
     --subnet) need "$@"; subnet="$2"; shift 2 ;;
     --cut-node) need "$@"; cut_node="$2"; shift 2 ;;
     --cut-at-step) need "$@"; cut_at="$2"; shift 2 ;;
@@ -186,20 +190,57 @@ for h in $houses; do
 done
 { echo "house,node,address"; for h in $houses; do echo "$h,${node_of[$h]},$(addr_of "${node_of[$h]}")"; done; } > "$out/node_map.csv"
 
+# Secure mode: RTPS participant ids fix each participant's ports (hubs 0 and 1 on node 0,
+# a node's houses 2.. in order), so that the hubs can announce themselves to every house
+# and the houses to the hubs (Fast DDS 2.9 ignores a handshake from a participant it has not
+# discovered: eProsima/Fast-DDS#5071).
+declare -A rtps_id=()
+if [[ $secure -eq 1 ]]; then
+  "$root/launch_scripts/make_security.sh" "$scenario" "$out/security" --bin "$bin" > "$out/logs/make_security.out" 2>&1 ||
+    { cat "$out/logs/make_security.out" >&2; exit 2; }
+  port_of() { echo $((7400 + 250 * domain + 10 + 2 * $1)); }
+  hub_peers="$(addr_of 0):$(port_of 0),$(addr_of 0):$(port_of 1)"
+  all_peers="$hub_peers"
+  declare -A next_on=()
+  for h in $houses; do
+    k=${node_of[$h]}
+    rtps_id[$h]=$(( ${next_on[$k]:-2} ))
+    next_on[$k]=$(( rtps_id[$h] + 1 ))
+    (( rtps_id[$h] <= 119 )) || die "node $k has more than 118 houses: RTPS ports run out (use more nodes)"
+    all_peers+=",$(addr_of "$k"):$(port_of "${rtps_id[$h]}")"
+  done
+fi
 start() {  # node, name, dir, command...
   local k="$1" name="$2" dir="$3"; shift 3
   mkdir -p "$dir/logs"
-  ip netns exec "$(ns_of "$k")" env GEI_DISCOVERY_SERVER="$ds" GEI_DDS_INTERFACE="$(addr_of "$k")" \
+  local how=(GEI_DISCOVERY_SERVER="$ds")
+  if [[ $secure -eq 1 ]]; then
+    local id peers="$hub_peers" sec="$out/security"
+    case "$name" in
+      grid_sim) id=0; peers="$all_peers" ;;
+      utility) id=1; peers="$all_peers" ;;
+      house_*) id=${rtps_id[${name#house_}]}
+               # The house's own identity on its node; the CA and governance are public.
+               sec="$dir/security"; mkdir -p "$sec"; chmod 700 "$sec"
+               cp "$out/security/ca.pem" "$out/security/governance.p7s" "$sec/"
+               cp -r "$out/security/$name" "$sec/" ;;
+    esac
+    how=(GEI_SECURITY_DIR="$sec" GEI_DDS_PEERS="$peers" GEI_DDS_PARTICIPANT_ID="$id")
+  fi
+  ip netns exec "$(ns_of "$k")" env "${how[@]}" GEI_DDS_INTERFACE="$(addr_of "$k")" \
     "$@" > "$dir/logs/$name.out" 2>&1 &
   pids+=($!)
   pid_name[$!]="$name"
 }
-# The server binary itself (not the python wrapper), so that its PID is the process.
-ip netns exec "$(ns_of 0)" fast-discovery-server -i 0 -l "$(addr_of 0)" -p "$ds_port" > "$out/logs/discovery_server.out" 2>&1 &
-ds_pid=$!
-pids+=($ds_pid)
-pid_name[$ds_pid]=discovery_server
-sleep 0.5
+ds_pid=""
+if [[ $secure -eq 0 ]]; then
+  # The server binary itself (not the python wrapper), so that its PID is the process.
+  ip netns exec "$(ns_of 0)" fast-discovery-server -i 0 -l "$(addr_of 0)" -p "$ds_port" > "$out/logs/discovery_server.out" 2>&1 &
+  ds_pid=$!
+  pids+=($ds_pid)
+  pid_name[$ds_pid]=discovery_server
+  sleep 0.5
+fi
 common=(--scenario "$scenario" --domain "$domain")
 start 0 grid_sim "$out" "$bin/grid_sim" run "${common[@]}" --out "$out"
 gs_pid=${pids[-1]}
@@ -264,7 +305,7 @@ for p in "${pids[@]}"; do
     rc=$prc
   fi
 done
-kill -TERM "$ds_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null
+[[ -n "$ds_pid" ]] && { kill -TERM "$ds_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null; }
 pids=()
 cleanup
 trap - INT TERM EXIT

@@ -79,6 +79,20 @@ def test_small():
     print(f"PASS multinode small ({len(files)} CSV files and summary.json as on one host)")
 
 
+def test_small_secure():
+    """Five houses over 3 nodes with DDS Security: the single host's files; keys on their nodes."""
+    skip_unless_namespaces()
+    m = multinode(FIVE, 3, "--secure")
+    check_lockstep_sequence(m)
+    for h, k in node_map(m).items():
+        check((m / f"nodes/{k}/security/house_{h}/key.pem").is_file(), f"house {h}'s key on node {k}")
+        for other in (1, 2):
+            if other != k:
+                check(not (m / f"nodes/{other}/security/house_{h}").exists(), f"house {h}'s key also on node {other}")
+    files = check_same_results(run(FIVE, 142), m)
+    print(f"PASS multinode small secure ({len(files)} CSV files and summary.json as on one host)")
+
+
 def test_node_map_and_bad_input():
     """A node map places houses; bad options and maps are refused with exit 2."""
     skip_unless_namespaces()
@@ -156,7 +170,7 @@ def test_default():
     print(f"PASS multinode default (houses per node {counts})")
 
 
-TESTS = {f.__name__[5:]: f for f in (test_small, test_node_map_and_bad_input, test_cut_link, test_interrupted, test_default)}
+TESTS = {f.__name__[5:]: f for f in (test_small, test_small_secure, test_node_map_and_bad_input, test_cut_link, test_interrupted, test_default)}
 
 if __name__ == "__main__":
     if len(sys.argv) != 2 or sys.argv[1] not in TESTS:
