@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 namespace gei::interlocks {
 namespace {
@@ -65,6 +66,18 @@ bool validLimits(const SyncLimits& lim) {
          lim.assist_slip_hz >= 0.0 && lim.assist_slip_hz < lim.frequency_hz;
 }
 
+// Limits are inclusive, with a margin for decimal values (59.7 - 59.4 > 0.3 in binary).
+constexpr double kLimitMargin = 1e-9;
+
+std::optional<InterlockDecision> voltageRefusal(const std::string& who, const SideState& a, const SideState& b,
+                                                const SyncLimits& lim) {
+  const double dv_pct = 100.0 * (a.v_pu - b.v_pu);
+  if (std::abs(dv_pct) <= lim.voltage_pct + kLimitMargin) return std::nullopt;
+  return refuse(InterlockCode::kSswVoltageDifference,
+                who + " refused: voltage difference " + num(dv_pct, 2) + " % (" + a.name + " " + num(a.v_pu, 4) +
+                    " pu, " + b.name + " " + num(b.v_pu, 4) + " pu) exceeds the limit " + num(lim.voltage_pct, 1) + " %");
+}
+
 InterlockDecision invalidLimits(const std::string& who) {
   return refuse(InterlockCode::kInvalidRequest,
                 who +
@@ -90,12 +103,7 @@ InterlockDecision checkSswCloseOver(const std::string& sw, const SideState& a, c
   }
   constexpr double kMargin = 1e-9;
   const double dv_pct = 100.0 * (a.v_pu - b.v_pu);
-  if (std::abs(dv_pct) > lim.voltage_pct + kMargin) {
-    return refuse(InterlockCode::kSswVoltageDifference,
-                  who + " refused: voltage difference " + num(dv_pct, 2) + " % (" + a.name + " " +
-                      num(a.v_pu, 4) + " pu, " + b.name + " " + num(b.v_pu, 4) +
-                      " pu) exceeds the limit " + num(lim.voltage_pct, 1) + " %");
-  }
+  if (auto refused = voltageRefusal(who, a, b, lim)) return *refused;
   // The first sample inside the window; else the closest approach, to say why not.
   size_t best_f = 0, best_angle = 0;
   bool f_ever = false;
@@ -155,13 +163,7 @@ InterlockDecision checkSswClose(const std::string& sw, const SideState& a, const
                       num(a.f_hz) + " Hz, " + b.name + " " + num(b.f_hz) +
                       " Hz) exceeds the limit " + num(lim.frequency_hz) + " Hz");
   }
-  const double dv_pct = 100.0 * (a.v_pu - b.v_pu);
-  if (std::abs(dv_pct) > lim.voltage_pct + kMargin) {
-    return refuse(InterlockCode::kSswVoltageDifference,
-                  who + " refused: voltage difference " + num(dv_pct, 2) + " % (" + a.name + " " +
-                      num(a.v_pu, 4) + " pu, " + b.name + " " + num(b.v_pu, 4) +
-                      " pu) exceeds the limit " + num(lim.voltage_pct, 1) + " %");
-  }
+  if (auto refused = voltageRefusal(who, a, b, lim)) return *refused;
 
   // The angle difference theta(t) = theta0 + slip t, slip = 360 df deg/s.
   const double theta0 = wrapAngleDeg(a.angle_deg - b.angle_deg);

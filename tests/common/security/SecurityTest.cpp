@@ -130,31 +130,19 @@ TEST_F(security_Dds, NoCertificateOrAnotherCaIsNeitherHeardNorHearing) {
 
   // The authenticated house is heard (the control: matching works at all).
   std::vector<gei::msg::FlexibilityRange> got, plain_got, rogue_got;
-  const bool heard = eventually(
-      [&] {
-        from_house.write(range(38, 1.5));
-        from_plain.write(range(38, 666.0));
-        from_rogue.write(range(38, 777.0));
-        for (auto& s : at_utility.takeAll()) got.push_back(s);
-        for (auto& s : at_plain.takeAll()) plain_got.push_back(s);
-        for (auto& s : at_rogue.takeAll()) rogue_got.push_back(s);
-        return !got.empty();
-      },
-      seconds(30));
-  ASSERT_TRUE(heard) << "the authenticated house's range never reached the utility";
+  auto everyoneWritesAndReads = [&] {
+    from_house.write(range(38, 1.5));
+    from_plain.write(range(38, 666.0));
+    from_rogue.write(range(38, 777.0));
+    for (auto& s : at_utility.takeAll()) got.push_back(s);
+    for (auto& s : at_plain.takeAll()) plain_got.push_back(s);
+    for (auto& s : at_rogue.takeAll()) rogue_got.push_back(s);
+    return !got.empty();
+  };
+  ASSERT_TRUE(eventually(everyoneWritesAndReads, seconds(30))) << "the authenticated house's range never reached the utility";
   // A few more seconds of everyone writing: the intruders' samples are never taken, and
-  // they receive nothing.
-  eventually(
-      [&] {
-        from_house.write(range(38, 1.5));
-        from_plain.write(range(38, 666.0));
-        from_rogue.write(range(38, 777.0));
-        for (auto& s : at_utility.takeAll()) got.push_back(s);
-        for (auto& s : at_plain.takeAll()) plain_got.push_back(s);
-        for (auto& s : at_rogue.takeAll()) rogue_got.push_back(s);
-        return false;
-      },
-      seconds(4));
+  // they never hear the house.
+  eventually([&] { return !everyoneWritesAndReads(); }, seconds(4));
   // (The intruders do hear their own writers: the plain participant itself, and the two
   // rogue identities, which trust each other's CA. Never the run's house.)
   for (const auto& s : got) EXPECT_EQ(s.lower_kw().front(), 1.5) << "the utility took an intruder's sample";

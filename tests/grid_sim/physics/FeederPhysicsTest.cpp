@@ -34,6 +34,15 @@ class physics_FeederPhysics : public ::testing::Test {
     ASSERT_TRUE(topo.closeSwitches({"S5", "S2", "S1", "S13", "S12", "S8"}).empty());
     ASSERT_NE(topo.islandOfGfm(0), topo.islandOfGfm(1));
   }
+  // Two islands after one step with BESS1 0.001 Hz fast: ~36 deg apart in angle.
+  FeederPhysics angleApart(Topology& topo, double assist_slip_hz) {
+    PhysicsOptions o;
+    o.assist_slip_hz = assist_slip_hz;
+    FeederPhysics phys = FeederPhysics::fromScenario(s_, o);
+    twoIslands(topo);
+    step(phys, topo, {}, {0.001, 0.0});
+    return phys;
+  }
   std::string closeWith(Topology& topo, const FeederPhysics& phys, const std::string& name) {
     auto r = topo.closeSwitches({name}, [&](int i) { return phys.syncCheck(i, topo); });
     return r.empty() ? std::string{} : r.front().reason;
@@ -227,12 +236,8 @@ TEST_F(physics_FeederPhysics, SynchronizerRefusesAnAngleOutsideTheWindowAllInter
   // As EqualFrequenciesNeedTheSynchronizerSlip: the islands ~36 deg apart and both at
   // 60 Hz; without a speed bias the angle never comes within 20 deg in the interval.
   auto run = [&](double assist_hz) {
-    PhysicsOptions o;
-    o.assist_slip_hz = assist_hz;
-    FeederPhysics phys = FeederPhysics::fromScenario(s_, o);
     Topology topo(s_);
-    twoIslands(topo);
-    step(phys, topo, {}, {0.001, 0.0});
+    FeederPhysics phys = angleApart(topo, assist_hz);
     step(phys, topo, {}, {0.0, 0.0});
     auto c = phys.synchronize(topo, {"S7"}, {}, std::vector<double>(s_.pvs.size(), 0.0), {0.0, 0.0}, s_.dt_s);
     EXPECT_EQ(topo.switchClosed(sw("S7")), c.at(0).closed);
@@ -279,12 +284,8 @@ TEST_F(physics_FeederPhysics, EqualFrequenciesNeedTheSynchronizerSlip) {
   // One step with BESS1 0.001 Hz fast leaves the islands ~36 deg apart; then both run at
   // exactly 60 Hz, so the angle never drifts into the 20 deg window by itself.
   auto run = [&](double assist_hz) {
-    PhysicsOptions o;
-    o.assist_slip_hz = assist_hz;
-    FeederPhysics phys = FeederPhysics::fromScenario(s_, o);
     Topology topo(s_);
-    twoIslands(topo);
-    step(phys, topo, {}, {0.001, 0.0});
+    FeederPhysics phys = angleApart(topo, assist_hz);
     const auto& r = step(phys, topo, {}, {0.0, 0.0});
     EXPECT_NEAR(r.gfms[0].f_hz, r.gfms[1].f_hz, 1e-6);  // slip < 4e-4 deg/s
     return phys.syncCheck(sw("S7"), topo);
