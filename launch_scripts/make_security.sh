@@ -16,11 +16,11 @@
 #               (the hubs'), never a house topic; publishes nothing.
 # (the XML schema wants a grant's publish rules before its subscribe rules.)
 # Governance: unauthenticated participants refused, discovery, liveliness and RTPS
-# messages protected, every topic's data encrypted. Reuses DIR's CA and certificates if
-# they are there (and the houses match); keys are written mode 0600 in 0700 folders.
+# messages protected, every topic's data encrypted. Reuses the CA and the identities
+# already in DIR, makes the missing ones; keys are written mode 0600 in 0700 folders.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,21p' "$0"; }
+usage() { sed -n '2,20p' "$0"; }
 die() { echo "make_security.sh: $*" >&2; exit 2; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
