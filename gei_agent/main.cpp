@@ -3,6 +3,8 @@
 //   gei_agent flex --house FILE --at HH:MM --out R.json   (one step offline)
 #include <CLI/CLI.hpp>
 
+#include <sys/stat.h>
+
 #include <iostream>
 
 #include "common/core/Error.h"
@@ -33,6 +35,9 @@ int main(int argc, char** argv) {
     return rc == 0 ? gei::kExitOk : gei::kExitBadInput;
   }
   if (!run->parsed()) return flex_exit_code;
+  // What a house writes (its log, its private log) is its owner's only: files 0600,
+  // folders 0700. Other users of the machine stay out; houses of one run share a user.
+  ::umask(077);
   const auto& stop = gei::runtime::installStopHandler();
   gei::runtime::resolveDefaults(node);
   const std::string name = "house_" + std::to_string(house_id);

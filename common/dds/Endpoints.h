@@ -13,6 +13,7 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <atomic>
 #include <functional>
 #include <map>
 #include <memory>
@@ -193,14 +194,20 @@ class HouseReader {
   int aliveWriters() const { return reader_.aliveWriters(); }
   int matched() const { return reader_.matched(); }
   int houseId() const { return house_id_; }
+  // Samples that came on this house's topic under another house's key, dropped: a
+  // writer's mistake (or, without DDS Security, an impersonation).
+  int foreignSamples() const { return foreign_.load(); }
 
  private:
-  std::vector<Sample> ownOnly(std::vector<Sample> all) const {
+  std::vector<Sample> ownOnly(std::vector<Sample> all) {
+    const auto before = all.size();
     std::erase_if(all, [this](const Sample& s) { return houseOf(s) != house_id_; });
+    foreign_ += static_cast<int>(before - all.size());
     return all;
   }
   Reader<PubSubType> reader_;
   int house_id_;
+  std::atomic<int> foreign_{0};
 };
 
 // The writer of a per-house topic for a known set of houses: each sample goes out on its
@@ -240,6 +247,12 @@ class AllHousesReader {
   // As Reader::onSamples, for every house's topic.
   void onSamples(const std::function<void(std::vector<Sample>)>& on_samples) {
     for (auto& r : readers_) r->onSamples(on_samples);
+  }
+  // Summed over the houses (HouseReader::foreignSamples).
+  int foreignSamples() const {
+    int n = 0;
+    for (const auto& r : readers_) n += r->foreignSamples();
+    return n;
   }
   std::vector<Sample> takeAll() {
     std::vector<Sample> out;

@@ -1,8 +1,10 @@
 #include "gei_agent/agent/AgentApp.h"
 
+#include <filesystem>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -87,7 +89,13 @@ class HouseLoop {
     const std::string me = "house_" + std::to_string(house_id_);
     if (clock.phase() == 0) {
       log_.info("run finished at step {}", clock.step());
-      house_.writePrivateLog(out_dir_.empty() ? "" : out_dir_ + "/houses/" + me + ".csv");
+      if (!out_dir_.empty()) {
+        const std::string dir = out_dir_ + "/houses";
+        house_.writePrivateLog(dir + "/" + me + ".csv");
+        // Owner only, also where the folder was there before this process (main sets the umask).
+        std::error_code ignored;
+        std::filesystem::permissions(dir, std::filesystem::perms::owner_all, std::filesystem::perm_options::replace, ignored);
+      }
       result_ = kExitOk;
       return;
     }
@@ -226,6 +234,8 @@ int AgentApp::run(const std::atomic<bool>& stop) {
     const bool gone = clock_in.aliveWriters() == 0 && clock_in.matched() == 0;
     feed([&] { loop.onTimer(steady_clock::now() - started, gone); });
   }
+  if (const int n = status_in.foreignSamples() + dispatch_in.foreignSamples(); n > 0)
+    log_->warn("{} samples on this house's topics carried another house's id and were dropped", n);
   std::lock_guard<std::mutex> lock(mutex);
   closed = true;  // callbacks still in flight return at once; the readers go next
   return rc;

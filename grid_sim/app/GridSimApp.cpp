@@ -234,6 +234,12 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   std::string policy;
   const auto sync_check = [&](int i) { return physics.syncCheck(i, topology); };
   std::vector<std::string> sync_closes;  // SSW closes left to the synchronizer this step
+  // Samples on a house's topic under another house's id (dropped by the readers).
+  const auto foreignSamples = [&] {
+    return meter_in.reader().foreignSamples() + range_in.reader().foreignSamples() +
+           house_done_in.reader().foreignSamples() + dispatch_in.reader().foreignSamples();
+  };
+  int foreign_seen = 0;
   for (int k = 0; k < s.steps() && !stop.load(); ++k) {
     const auto t_step = steady_clock::now();
     const auto t_k = s.stepTime(k);
@@ -418,6 +424,10 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     for (size_t b = 0; b < blocks.size(); ++b) blocks[b] = topology.blockEnergized(static_cast<int>(b));
     for (size_t i = 0; i < switches.size(); ++i) switches[i] = topology.switchClosed(static_cast<int>(i));
     summary.step(k, blocks, switches, topology.tgConnected(), static_cast<int>(served.size()), served_kwh);
+    if (const int n = foreignSamples(); n > foreign_seen) {
+      log_->warn("step {}: {} samples dropped: they came on one house's topic under another house's id", k, n - foreign_seen);
+      foreign_seen = n;
+    }
     // A GFM whose battery reached its floor trips at the end of the interval: its island
     // goes dark from the next step unless another source feeds it.
     for (int gi = 0; gi < static_cast<int>(s.gfms.size()); ++gi) {
@@ -459,6 +469,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   summary.extra()["controller"] = policy;
   summary.extra()["gfm_trips"] = gfm_trips;
   summary.extra()["synchronized_closes"] = sync_closes_done;
+  summary.extra()["foreign_key_samples"] = foreignSamples();
   if (policy == "mpc" && !plan_solve_s.empty()) {
     // Solver wall time is not reproducible run to run; it sits with the MPC's figures.
     auto sorted = plan_solve_s;

@@ -60,7 +60,13 @@ def run(scenario, domain, *extra, expect_rc=0):
 
 def test_lockstep_sequence():
     """grid_sim + utility + 5 agents for 4 steps: the message sequence, step by step."""
-    check_lockstep_sequence(run(FIVE, 131))
+    r = run(FIVE, 131)
+    check_lockstep_sequence(r)
+    # A house's private files are its owner's only.
+    check((r / "houses").stat().st_mode & 0o777 == 0o700, f"houses/ is {oct((r / 'houses').stat().st_mode & 0o777)}")
+    for h in HOUSES:
+        for f in (r / f"houses/house_{h}.csv", r / f"logs/house_{h}.log"):
+            check(f.stat().st_mode & 0o777 == 0o600, f"{f.name} is {oct(f.stat().st_mode & 0o777)}, expected 0o600")
     print("PASS lockstep sequence")
 
 

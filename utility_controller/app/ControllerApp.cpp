@@ -122,6 +122,8 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
     }
     if (!clock_seen) clock_seen = true;
     if (clock->phase() == 0) {
+      if (const int n = range_in.reader().foreignSamples(); n > 0)
+        log_->warn("{} ranges came on one house's topic under another house's id and were dropped", n);
       log_->info("run finished");
       return kExitOk;
     }

@@ -70,6 +70,31 @@ TEST(dds_Keyed, HouseReaderSeesOnlyItsOwnHouseAcrossManyHouses) {
   EXPECT_FALSE(writer.write(stranger));
 }
 
+TEST(dds_Keyed, ASampleUnderAnotherHousesKeyIsDroppedAndCounted) {
+  gei::dds::Participant sim({kDomain + 8, "grid_sim", kQos});
+  gei::dds::Participant house({kDomain + 8, "house_42", kQos});
+  // A writer on house 42's topic that puts house 43's id in a sample.
+  gei::dds::Writer<MeterStatusPubSubType> w(sim, gei::dds::houseTopic("MeterStatus", 42),
+                                            gei::dds::EndpointOptions::profileOf("MeterStatus"));
+  gei::dds::HouseReader<MeterStatusPubSubType> mine(house, "MeterStatus", 42);
+  ASSERT_TRUE(waitUntil(house, [&] { return w.matched() > 0 && mine.matched() > 0; }));
+  MeterStatus m;
+  m.house_id(43);
+  m.step(0);
+  ASSERT_TRUE(w.write(m));
+  m.house_id(42);
+  m.step(1);
+  ASSERT_TRUE(w.write(m));
+  std::vector<MeterStatus> got;
+  ASSERT_TRUE(waitUntil(house, [&] {
+    for (auto& x : mine.takeAll()) got.push_back(x);
+    return !got.empty();
+  }));
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].step(), 1);
+  EXPECT_EQ(mine.foreignSamples(), 1);
+}
+
 TEST(dds_Keyed, PlainReaderOfAKeyedTopicKeepsEveryHouse) {
   // The utility reads every house's FlexibilityRange: one instance per house must fit.
   gei::dds::Participant a({kDomain + 1, "houses", kQos});
