@@ -13,6 +13,7 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/rtps/common/InstanceHandle.h>
 #include <atomic>
 #include <functional>
 #include <map>
@@ -67,6 +68,18 @@ struct EndpointOptions {
     o.partition = std::move(name);
     return o;
   }
+};
+
+// Which writers a reader takes samples from, by the writing participant's GUID prefix:
+// admit() is asked for every sample (a refused one is dropped and counted), unmatched()
+// told when a writer stops matching (its participant left, or its lease ran out). Needs a
+// reader in onSamples() mode, whose listener hears the unmatching.
+class WriterGate {
+ public:
+  using Prefix = eprosima::fastrtps::rtps::GuidPrefix_t;
+  virtual ~WriterGate() = default;
+  virtual bool admit(const Prefix& writer) = 0;
+  virtual void unmatched(const Prefix& writer) = 0;
 };
 
 template <class PubSubType>
@@ -134,9 +147,13 @@ class Reader {
   void onSamples(std::function<void(std::vector<Sample>)> on_samples) {
     if (!listener_) participant_.detach(reader_->get_statuscondition());
     listener_ = std::make_unique<Listener>(*this, std::move(on_samples));
-    reader_->set_listener(listener_.get(), eprosima::fastdds::dds::StatusMask::data_available());
+    reader_->set_listener(listener_.get(), eprosima::fastdds::dds::StatusMask::data_available()
+                                               << eprosima::fastdds::dds::StatusMask::subscription_matched());
     if (auto waiting = takeAll(); !waiting.empty()) listener_->on_samples(std::move(waiting));
   }
+
+  // Only samples from writers `gate` admits, from now on (see WriterGate).
+  void setGate(std::shared_ptr<WriterGate> gate) { gate_ = std::move(gate); }
 
   // Takes every valid sample waiting (oldest first).
   std::vector<Sample> takeAll() {
@@ -144,7 +161,9 @@ class Reader {
     Sample s;
     eprosima::fastdds::dds::SampleInfo info;
     while (reader_->take_next_sample(&s, &info) == ReturnCode_t::RETCODE_OK) {
-      if (info.valid_data) out.push_back(s);
+      if (!info.valid_data) continue;
+      if (gate_ && !gate_->admit(eprosima::fastrtps::rtps::iHandle2GUID(info.publication_handle).guidPrefix)) continue;
+      out.push_back(s);
     }
     return out;
   }
@@ -167,12 +186,18 @@ class Reader {
     void on_data_available(eprosima::fastdds::dds::DataReader*) override {
       if (auto samples = reader.takeAll(); !samples.empty()) on_samples(std::move(samples));
     }
+    void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                                 const eprosima::fastdds::dds::SubscriptionMatchedStatus& st) override {
+      if (st.current_count_change < 0 && reader.gate_)
+        reader.gate_->unmatched(eprosima::fastrtps::rtps::iHandle2GUID(st.last_publication_handle).guidPrefix);
+    }
     Reader& reader;
     std::function<void(std::vector<Sample>)> on_samples;
   };
   Participant& participant_;
   eprosima::fastdds::dds::Subscriber& subscriber_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::shared_ptr<WriterGate> gate_;
   std::unique_ptr<Listener> listener_;
 };
 
@@ -194,6 +219,7 @@ class HouseReader {
   int aliveWriters() const { return reader_.aliveWriters(); }
   int matched() const { return reader_.matched(); }
   int houseId() const { return house_id_; }
+  void setGate(std::shared_ptr<WriterGate> gate) { reader_.setGate(std::move(gate)); }
   // Samples that came on this house's topic under another house's key, dropped: a
   // writer's mistake (or, without DDS Security, an impersonation).
   int foreignSamples() const { return foreign_.load(); }
@@ -247,6 +273,10 @@ class AllHousesReader {
   // As Reader::onSamples, for every house's topic.
   void onSamples(const std::function<void(std::vector<Sample>)>& on_samples) {
     for (auto& r : readers_) r->onSamples(on_samples);
+  }
+  // One gate for every house's reader.
+  void setGate(const std::shared_ptr<WriterGate>& gate) {
+    for (auto& r : readers_) r->setGate(gate);
   }
   // Summed over the houses (HouseReader::foreignSamples).
   int foreignSamples() const {

@@ -11,6 +11,7 @@
 #include "common/core/ExitCode.h"
 #include "common/dds/ClockPartitions.h"
 #include "common/dds/Endpoints.h"
+#include "common/dds/WriterGate.h"
 #include "common/dds/SampleQueue.h"
 #include "common/lockstep/StepBarrier.h"
 #include "common/scenario/ScenarioLoader.h"
@@ -101,6 +102,11 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
                                                                              house_ids);
   dds::QueuedReader<dds::AllHousesReader<DispatchSignalPubSubType>> dispatch_in(bell, participant, "DispatchSignal",
                                                                                house_ids);
+  // Plans and dispatches from one utility at a time (a restarted one is taken).
+  const auto plan_gate = std::make_shared<dds::SingleParticipantGate>();
+  const auto dispatch_gate = std::make_shared<dds::SingleParticipantGate>();
+  plan_in.reader().setGate(plan_gate);
+  dispatch_in.reader().setGate(dispatch_gate);
 
   Recorder recorder(options_.out_dir.empty() ? "results" : options_.out_dir, s);
   RunSummary summary(s);
@@ -240,6 +246,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
            house_done_in.reader().foreignSamples() + dispatch_in.reader().foreignSamples();
   };
   int foreign_seen = 0;
+  int second_utility_seen = 0;
   for (int k = 0; k < s.steps() && !stop.load(); ++k) {
     const auto t_step = steady_clock::now();
     const auto t_k = s.stepTime(k);
@@ -424,6 +431,11 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     for (size_t b = 0; b < blocks.size(); ++b) blocks[b] = topology.blockEnergized(static_cast<int>(b));
     for (size_t i = 0; i < switches.size(); ++i) switches[i] = topology.switchClosed(static_cast<int>(i));
     summary.step(k, blocks, switches, topology.tgConnected(), static_cast<int>(served.size()), served_kwh);
+    if (const int n = plan_gate->refused() + dispatch_gate->refused(); n > second_utility_seen) {
+      log_->warn("step {}: {} samples from a second utility refused (participant {}): one utility at a time", k,
+                 n - second_utility_seen, plan_gate->refused() > 0 ? plan_gate->lastRefused() : dispatch_gate->lastRefused());
+      second_utility_seen = n;
+    }
     if (const int n = foreignSamples(); n > foreign_seen) {
       log_->warn("step {}: {} samples dropped: they came on one house's topic under another house's id", k, n - foreign_seen);
       foreign_seen = n;
@@ -470,6 +482,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   summary.extra()["gfm_trips"] = gfm_trips;
   summary.extra()["synchronized_closes"] = sync_closes_done;
   summary.extra()["foreign_key_samples"] = foreignSamples();
+  summary.extra()["second_utility_samples"] = plan_gate->refused() + dispatch_gate->refused();
   if (policy == "mpc" && !plan_solve_s.empty()) {
     // Solver wall time is not reproducible run to run; it sits with the MPC's figures.
     auto sorted = plan_solve_s;
