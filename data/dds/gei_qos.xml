@@ -322,6 +322,46 @@
       </topic>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_reader>
+    <!-- GridEvents: as GridState (a viewer that connects late gets the last step at once). -->
+    <data_writer profile_name="GridEvents.writer">
+      <qos>
+        <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
+      </qos>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>1</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="GridEvents.reader">
+      <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
+      </qos>
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+        <resourceLimitsQos>
+          <max_samples>1</max_samples>
+          <max_instances>1</max_instances>
+          <max_samples_per_instance>1</max_samples_per_instance>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+    </data_reader>
     <data_writer profile_name="StepDone.writer">
       <qos>
         <disable_heartbeat_piggyback>true</disable_heartbeat_piggyback>

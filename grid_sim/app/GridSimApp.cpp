@@ -89,6 +89,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   dds::Writer<SimClockPubSubType> clock_to_houses(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kHouseClockPartition));
   dds::Writer<SimClockPubSubType> clock_to_utility(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kUtilityClockPartition));
   dds::Writer<GridStatePubSubType> grid_out(participant, "GridState");
+  dds::Writer<GridEventsPubSubType> events_out(participant, "GridEvents");
   dds::HouseWriter<MeterStatusPubSubType> status_out(participant, "MeterStatus", house_ids);
   // Every subscription is queued on the receive thread; this thread sleeps on `bell`.
   dds::Doorbell bell;
@@ -247,6 +248,12 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   };
   int foreign_seen = 0;
   int second_utility_seen = 0;
+  // GridEvents: what changed since the last step, and the running totals.
+  std::vector<bool> switches_before(s.switches.size(), false);
+  bool tg_before = false;
+  std::set<int> absent_before;
+  double restored_so_far_kwh = 0;
+  int refused_so_far = 0;
   for (int k = 0; k < s.steps() && !stop.load(); ++k) {
     const auto t_step = steady_clock::now();
     const auto t_k = s.stepTime(k);
@@ -464,6 +471,46 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     }
     recorder.record(rec);
     recorder.recordHouses(rec, gei_houses, served);
+    // The step in aggregate, for viewers (they read no house topic).
+    {
+      GridEvents ev;
+      ev.step(k);
+      ev.sim_time_s(t_k);
+      ev.houses_served(static_cast<int32_t>(served.size()));
+      ev.gei_houses_served(static_cast<int32_t>(
+          std::count_if(served.begin(), served.end(), [&](int id) { return std::find(gei_houses.begin(), gei_houses.end(), id) != gei_houses.end(); })));
+      restored_so_far_kwh += served_kwh;
+      refused_so_far += static_cast<int>(rec.refusals.size());
+      ev.restored_kwh(restored_so_far_kwh);
+      ev.refused_commands(refused_so_far);
+      ev.absent_houses(std::vector<int32_t>(absent.begin(), absent.end()));
+      std::vector<std::string> what;
+      for (size_t i = 0; i < switches.size(); ++i)
+        if (switches[i] && !switches_before[i]) what.push_back("switch " + s.switches[i].name + " closed");
+      for (const auto& c : sync_closes_done) {
+        if (c["step"] != k) continue;
+        const int i = topology.switchIndex(c["switch"].get<std::string>());
+        const bool to_tg = i >= 0 && (s.switches[i].block_a == s.tg.block || s.switches[i].block_b == s.tg.block);
+        what.push_back("SSW " + c["switch"].get<std::string>() + " synchronized " +
+                       fmt::format("{:.1f}", c["after_s"].get<double>()) + " s into the step: " +
+                       (to_tg ? "tied to the transmission grid" : "islands merged"));
+      }
+      if (topology.tgConnected() && !tg_before) what.push_back("feeder resynchronized with the transmission grid");
+      for (const auto& [subject, reason] : rec.refusals) what.push_back("refused " + subject + ": " + reason);
+      for (int id : absent)
+        if (!absent_before.count(id)) what.push_back("house " + std::to_string(id) + " absent");
+      for (const auto& t : gfm_trips)
+        if (t["step"] == k) what.push_back("GFM " + t["gfm"].get<std::string>() + " tripped at its energy floor");
+      for (auto& w : what) {
+        if (ev.events().size() >= 64) break;
+        ev.events().push_back(w.substr(0, 200).c_str());
+      }
+      events_out.write(ev);
+      recorder.recordEvents(ev);
+      switches_before = switches;
+      tg_before = topology.tgConnected();
+      absent_before = absent;
+    }
     log_->info("step {}/{} {}: {} blocks energized, {} houses served, {:.1f} kWh", k + 1, s.steps(),
                formatClock(t_k), std::count(blocks.begin(), blocks.end(), true), served.size(), served_kwh);
     records.erase(k);

@@ -22,7 +22,19 @@ Recorder::Recorder(const std::string& dir, const scenario::Scenario& s) : dir_(d
   csv_["plan"] = open("ControlPlan.csv", {"step", "time", "policy", "fallback", "kind", "name", "value", "value2"});
   csv_["done"] = open("StepDone.csv", {"step", "phase", "participant", "ok", "note"});
   csv_["refused"] = open("refused_commands.csv", {"step", "time", "subject", "reason"});
+  csv_["events"] = open("GridEvents.csv", {"step", "time", "houses_served", "gei_houses_served", "restored_kwh",
+                                           "refused_commands", "absent_houses", "events"});
   csv_["houses"] = open("houses.csv", {"step", "time", "house", "gei", "served", "lower_kw", "upper_kw", "dispatch_kw", "meter_kw"});
+}
+
+void Recorder::recordEvents(const gei::msg::GridEvents& e) {
+  std::string absent, events;
+  for (int id : e.absent_houses()) absent += (absent.empty() ? "" : " ") + std::to_string(id);
+  for (const auto& w : e.events()) events += std::string(events.empty() ? "" : "; ") + w.to_string();
+  *csv_["events"] << e.step() << formatClock(e.sim_time_s()) << e.houses_served() << e.gei_houses_served() << e.restored_kwh()
+                  << e.refused_commands() << absent << events;
+  csv_["events"]->endRow();
+  csv_["events"]->flush();
 }
 
 std::unique_ptr<io::CsvWriter> Recorder::open(const std::string& file, const std::vector<std::string>& header) {

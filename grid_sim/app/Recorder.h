@@ -35,6 +35,8 @@ class Recorder {
   // The houses.csv summary line per house and step (issue: experiments).
   void recordHouses(const StepRecord& r, const std::vector<int>& gei_houses,
                     const std::vector<int>& served_during_step);
+  // GridEvents.csv: the step in aggregate, as viewers get it.
+  void recordEvents(const gei::msg::GridEvents& e);
 
  private:
   std::unique_ptr<io::CsvWriter> open(const std::string& file, const std::vector<std::string>& header);

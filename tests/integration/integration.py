@@ -130,6 +130,14 @@ def check_lockstep_sequence(r):
     check(by_block["G1"][0] == 1 and by_block["G2"][0] == 1, "GFM blocks energized at 09:00")
     check(s["block_energized_at"]["B4"] is not None, "B4 (next to BESS1) energized")
     check(len(s["houses_restored"]) == 4, "houses_restored has one count per step")
+    # GridEvents: the step in aggregate for viewers, consistent with the summary.
+    ev = rows(r, "GridEvents.csv")
+    check([int(e["step"]) for e in ev] == [0, 1, 2, 3], f"GridEvents steps {[e['step'] for e in ev]}")
+    check([int(e["houses_served"]) for e in ev] == s["houses_restored"], "GridEvents houses served = summary")
+    kwh = [float(e["restored_kwh"]) for e in ev]
+    check(all(a <= b for a, b in zip(kwh, kwh[1:])) and abs(kwh[-1] - s["restored_load_kwh"]) < 1e-3,
+          f"GridEvents restored energy {kwh} vs summary {s['restored_load_kwh']}")
+    check("switch S5 closed" in ev[0]["events"], f"step 0 events: {ev[0]['events']!r}")
 
 
 def test_deterministic():

@@ -98,12 +98,14 @@ TEST_F(security_Dds, AHouseMayWriteOnlyItsOwnTopicsAndReadOnlyItsOwn) {
   EXPECT_THROW(gei::dds::Reader<Range>(*house, houseTopic("FlexibilityRange", 50), own), std::runtime_error);
   EXPECT_THROW(gei::dds::Writer<gei::msg::ControlPlanPubSubType>(*house, "ControlPlan"), std::runtime_error);
   EXPECT_THROW(gei::dds::Reader<gei::msg::GridStatePubSubType>(*house, "GridState"), std::runtime_error);
+  EXPECT_THROW(gei::dds::Reader<gei::msg::GridEventsPubSubType>(*house, "GridEvents"), std::runtime_error);
 }
 
 TEST_F(security_Dds, TheObserverReadsAggregatesAndNoHouseTopic) {
   auto observer = make("observer", 5, dir_);
   EXPECT_NO_THROW(gei::dds::Reader<gei::msg::GridStatePubSubType>(*observer, "GridState"));
   EXPECT_NO_THROW(gei::dds::Reader<gei::msg::ControlPlanPubSubType>(*observer, "ControlPlan"));
+  EXPECT_NO_THROW(gei::dds::Reader<gei::msg::GridEventsPubSubType>(*observer, "GridEvents"));
   for (const std::string topic : {"FlexibilityRange", "MeterReading", "MeterStatus", "DispatchSignal"}) {
     SCOPED_TRACE(topic);
     EXPECT_THROW(gei::dds::Reader<Range>(*observer, houseTopic(topic, 38), EndpointOptions::profileOf("FlexibilityRange")),
