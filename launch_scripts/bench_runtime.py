@@ -63,9 +63,11 @@ def cpu_s(pid):
         return None
 
 
-def run(scenario, domain, watch_idle=False):
+def run(scenario, domain, watch_idle=False, secure=False):
     out = pathlib.Path(tempfile.mkdtemp(prefix="gei_bench_run_"))
     cmd = [str(ROOT / "launch_scripts/run_scenario.sh"), str(scenario), "--out", str(out), "--domain", str(domain)]
+    if secure:
+        cmd.append("--secure")
     t0 = time.time()
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     peak = {}
@@ -87,13 +89,41 @@ def run(scenario, domain, watch_idle=False):
     return p.returncode, wall, summary, sum(peak.values()), len(peak), idle, out
 
 
-def main():
-    print("bench_runtime: default scenario, 85 passive houses, greedy baseline (coordination only)")
+def coordination(secure):
+    """The coordination figures of one run with passive houses and the greedy baseline."""
+    label = "secured (--secure)" if secure else "plain"
+    print(f"bench_runtime: default scenario, 85 passive houses, greedy baseline (coordination only), {label}")
     sc = variant([("gei_penetration_pct: 100", "gei_penetration_pct: 0"), ("controller: mpc ", "controller: greedy ")])
-    rc, wall, s, rss_kb, n, _, out = run(sc, 150)
-    if rc != 0 or s is None:
-        print(f"run failed (exit code {rc}); logs in {out}/logs")
-        return 1
+    rc, wall, s, rss_kb, n, _, out = run(sc, 152 if secure else 150, secure=secure)
+    if s is None:
+        print(f"  run failed (exit code {rc}); logs in {out}/logs")
+        return None
+    if s["absent_houses"]:
+        print(f"  {len(s['absent_houses'])} of {s['houses']} houses never matched within the start-up deadline "
+              f"({s['timing']['startup_s']:.0f} s); the figures below are of the rest")
+    return rc, wall, s, rss_kb, n, out
+
+
+def main():
+    if len(sys.argv) > 1 and sys.argv[1] in ("-h", "--help"):
+        print(__doc__)
+        print("usage: bench_runtime.sh [--secure]   (--secure: the coordination run again with DDS Security, beside the plain one)")
+        return 0
+    if len(sys.argv) > 1 and sys.argv[1] != "--secure" or len(sys.argv) > 2:
+        print(f"bench_runtime: unknown option {' '.join(sys.argv[1:])!r} (expected --secure or nothing)", file=sys.stderr)
+        return 2
+    secure = len(sys.argv) > 1
+    for mode in ([False, True] if secure else [False]):
+        got = coordination(mode)
+        if got is None:
+            return 1
+        report(*got)
+    if secure:
+        return 0
+    return idle()
+
+
+def report(rc, wall, s, rss_kb, n, out):
     steps = s["steps"]
     ph = s["timing"]["phase_wall_s"]
     print(f"  processes: {n} (grid_sim, utility, {s['houses']} houses) + discovery server")
@@ -108,6 +138,9 @@ def main():
               f"(physics {1000 * t['physics_s'] / steps:.1f} ms)")
     print(f"  whole run: {wall:.1f} s wall ({steps} steps; grid_sim says {s['wall_s']:.1f} s)")
     print(f"  summed peak RSS of all processes: {rss_kb / 1024 / 1024:.2f} GiB")
+
+
+def idle():
     print("bench_runtime: idle CPU between steps (pacing 6 s per step, 4 steps)")
     sc = variant([("gei_penetration_pct: 100", "gei_penetration_pct: 0"), ("controller: mpc ", "controller: greedy "),
                   ('end: "13:00"', 'end: "10:00"'),
