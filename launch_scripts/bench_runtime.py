@@ -101,7 +101,7 @@ def coordination(secure):
     if s["absent_houses"]:
         print(f"  {len(s['absent_houses'])} of {s['houses']} houses never matched within the start-up deadline "
               f"({s['timing']['startup_s']:.0f} s); the figures below are of the rest")
-    return rc, wall, s, rss_kb, n, out
+    return rc, wall, s, rss_kb, n, out, secure
 
 
 def main():
@@ -123,10 +123,10 @@ def main():
     return idle()
 
 
-def report(rc, wall, s, rss_kb, n, out):
+def report(rc, wall, s, rss_kb, n, out, secure):
     steps = s["steps"]
     ph = s["timing"]["phase_wall_s"]
-    print(f"  processes: {n} (grid_sim, utility, {s['houses']} houses) + discovery server")
+    print(f"  processes: {n} (grid_sim, utility, {s['houses']} houses)" + ("" if secure else " + discovery server"))
     print(f"  all participants matched and ready: {s['timing']['startup_s']:.2f} s")
     for name in ("ranges", "plan", "operation"):
         print(f"  phase '{name}': {1000 * ph[name] / steps:.1f} ms per step (barrier round trip)")
