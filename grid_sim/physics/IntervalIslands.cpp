@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "common/dynamics/VsgAlgebra.h"
+#include "grid_sim/interlocks/SwitchInterlock.h"
 
 namespace gei::physics {
 
@@ -14,12 +15,7 @@ namespace {
 
 constexpr double kZeroLengthS = 1e-9;
 
-double wrapDeg(double a) {
-  double w = std::fmod(a, 360.0);
-  if (w <= -180.0) w += 360.0;
-  if (w > 180.0) w -= 360.0;
-  return w;
-}
+double wrapDeg(double a) { return interlocks::wrapAngleDeg(a); }
 
 double inertia(const std::vector<dynamics::GfmUnit>& units) {
   double m = 0;
