@@ -93,7 +93,7 @@ tag=$(( $$ % 100000 ))
 br_ns="gei${tag}-br"
 ns_of() { echo "gei${tag}-n$1"; }
 made_ns=()
-declare -A pid_name=()
+declare -A pid_name=() pid_out=()
 pids=()
 watch_pids=()
 links_made=0
@@ -220,9 +220,8 @@ start() {  # node, name, dir, command...
       grid_sim) id=0; peers="$all_peers" ;;
       utility) id=1; peers="$all_peers" ;;
       house_*) id=${rtps_id[${name#house_}]}
-               # The house's own identity on its node; the CA and governance are public.
-               sec="$dir/security"; mkdir -p "$sec"; chmod 700 "$sec"
-               cp "$out/security/ca.pem" "$out/security/governance.p7s" "$sec/"
+               # The house's own identity on its node (the public files are there already).
+               sec="$dir/security"
                cp -r "$out/security/$name" "$sec/" ;;
     esac
     how=(GEI_SECURITY_DIR="$sec" GEI_DDS_PEERS="$peers" GEI_DDS_PARTICIPANT_ID="$id")
@@ -231,7 +230,16 @@ start() {  # node, name, dir, command...
     "$@" > "$dir/logs/$name.out" 2>&1 &
   pids+=($!)
   pid_name[$!]="$name"
+  pid_out[$!]="$dir/logs/$name.out"
 }
+if [[ $secure -eq 1 ]]; then
+  # The CA and governance are public: copied to each house node once, before anything
+  # starts, because a copy truncates the file a running sibling may be reading.
+  for k in $(seq 1 $((nodes - 1))); do
+    sec="$out/nodes/$k/security"; mkdir -p "$sec"; chmod 700 "$sec"
+    cp "$out/security/ca.pem" "$out/security/governance.p7s" "$sec/"
+  done
+fi
 ds_pid=""
 if [[ $secure -eq 0 ]]; then
   # The server binary itself (not the python wrapper), so that its PID is the process.
@@ -301,7 +309,8 @@ for p in "${pids[@]}"; do
   fi
   wait "$p"; prc=$?
   if [[ $prc -ne 0 && $rc -eq 0 && -z "$cut_node$loss_node" ]]; then
-    echo "multinode: ${pid_name[$p]} failed with exit code $prc" >&2
+    echo "multinode: ${pid_name[$p]} failed with exit code $prc; the end of ${pid_out[$p]}:" >&2
+    tail -n 5 "${pid_out[$p]}" >&2
     rc=$prc
   fi
 done
