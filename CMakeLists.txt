@@ -23,6 +23,7 @@ add_subdirectory(common)
 add_subdirectory(gei_agent)
 add_subdirectory(utility_controller)
 add_subdirectory(grid_sim)
+add_subdirectory(dashboard)
 
 enable_testing()
 add_subdirectory(tests)
