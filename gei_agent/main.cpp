@@ -1,5 +1,6 @@
 // gei_agent: one house of the co-simulation.
-//   gei_agent run --scenario S --house ID [--domain D] [--out DIR]
+//   gei_agent run --scenario S --house ID [--domain D] [--out DIR] [--resume]
+//                 [--absent-steps K-M] [--crash-at K:ranges|operation]
 //   gei_agent flex --house FILE --at HH:MM --out R.json   (one step offline)
 #include <CLI/CLI.hpp>
 
@@ -28,8 +29,41 @@ int main(int argc, char** argv) {
   gei::house::addFlexCommand(app, flex_exit_code);
   gei::runtime::addNodeOptions(*run, node);
   run->add_option("--house", house_id, "house id (scenario houses[].id)")->required();
+  gei::agent::AgentFaults faults;
+  std::string absent_steps, crash_at;
+  run->add_flag("--resume", faults.resume,
+                "a restart: go on from the house's checkpoint (OUT/houses/house_ID.state); say so if there is none");
+  run->add_option("--absent-steps", absent_steps,
+                  "K-M: a reference absence; the house is silent for steps K..M (0-based) and back after");
+  run->add_option("--crash-at", crash_at, "K:ranges or K:operation: kill -9 itself at step K before that phase");
   try {
     app.parse(argc, argv);
+    if (!absent_steps.empty()) {
+      const auto dash = absent_steps.find('-');
+      size_t a = 0, b = 0;
+      try {
+        faults.absent_from = std::stoi(absent_steps.substr(0, dash), &a);
+        faults.absent_to = dash == std::string::npos ? -1 : std::stoi(absent_steps.substr(dash + 1), &b);
+      } catch (const std::exception&) {
+        faults.absent_to = -1;
+      }
+      if (dash == std::string::npos || a != dash || b != absent_steps.size() - dash - 1 || faults.absent_from < 0 ||
+          faults.absent_to < faults.absent_from)
+        throw CLI::ValidationError("--absent-steps", "'" + absent_steps + "': expected K-M with 0 <= K <= M");
+    }
+    if (!crash_at.empty()) {
+      const auto colon = crash_at.find(':');
+      const std::string phase = colon == std::string::npos ? "" : crash_at.substr(colon + 1);
+      size_t used = 0;
+      try {
+        faults.crash_step = std::stoi(crash_at.substr(0, colon), &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      faults.crash_phase = phase == "ranges" ? 2 : phase == "operation" ? 4 : 0;
+      if (used == 0 || used != colon || faults.crash_step < 0 || faults.crash_phase == 0)
+        throw CLI::ValidationError("--crash-at", "'" + crash_at + "': expected K:ranges or K:operation with K >= 0");
+    }
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? gei::kExitOk : gei::kExitBadInput;
@@ -64,7 +98,9 @@ int main(int argc, char** argv) {
     }
     log->info("house {} on bus {} ({}), scenario {}", house_id, scenario.house(house_id)->bus,
               gei ? "GEI" : "passive", scenario.name);
-    gei::agent::AgentApp agent(node, std::move(scenario), house_id, std::move(house), log);
+    if (faults.absent_to >= scenario.steps())
+      throw gei::InputError("--absent-steps " + absent_steps + ": the scenario has steps 0.." + std::to_string(scenario.steps() - 1));
+    gei::agent::AgentApp agent(node, std::move(scenario), house_id, std::move(house), log, faults);
     return agent.run(stop);
   });
 }

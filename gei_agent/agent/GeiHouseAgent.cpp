@@ -1,7 +1,5 @@
 #include "gei_agent/agent/GeiHouseAgent.h"
 
-#include <filesystem>
-
 namespace gei::agent {
 
 state::FlexRange GeiHouseAgent::estimateRange(SimSeconds t_k, int, int) {
@@ -21,10 +19,8 @@ MeterOutcome GeiHouseAgent::operate(SimSeconds t_k, int, bool served, const std:
   return out;
 }
 
-void GeiHouseAgent::writePrivateLog(const std::string& path) const {
-  if (path.empty()) return;
-  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
-  house::writeHouseLogCsv(path, house_.log());
+std::string GeiHouseAgent::lastLogLine() const {
+  return house_.log().empty() ? std::string() : house::houseLogCsvLine(house_.log().back());
 }
 
 }  // namespace gei::agent

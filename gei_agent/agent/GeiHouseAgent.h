@@ -13,7 +13,10 @@ class GeiHouseAgent : public HouseBehaviour {
   state::FlexRange estimateRange(SimSeconds t_k, int dt_s, int horizon) override;
   MeterOutcome operate(SimSeconds t_k, int dt_s, bool served,
                        const std::vector<double>* dispatch_kw) override;
-  void writePrivateLog(const std::string& path) const override;
+  std::string logHeader() const override { return house::houseLogCsvHeader(); }
+  std::string lastLogLine() const override;
+  void saveCheckpoint(io::CheckpointWriter& w) const override { house_.saveCheckpoint(w); }
+  void restoreCheckpoint(const io::CheckpointReader& r) override { house_.restoreCheckpoint(r); }
 
  private:
   house::GeiHouse house_;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "common/core/SimTime.h"
+#include "common/io/Checkpoint.h"
 #include "common/state/GridSnapshot.h"
 
 namespace gei::agent {
@@ -26,8 +27,14 @@ class HouseBehaviour {
   // nullptr when none) and returns what the meter measures.
   virtual MeterOutcome operate(SimSeconds t_k, int dt_s, bool served,
                                const std::vector<double>* dispatch_kw) = 0;
-  // Writes the house's private log (never sent over DDS); no-op when empty.
-  virtual void writePrivateLog(const std::string& path) const = 0;
+  // The private log (never sent over DDS): its CSV header, and the row of the step just
+  // operated, which the agent appends to the house's file.
+  virtual std::string logHeader() const = 0;
+  virtual std::string lastLogLine() const = 0;
+  // Everything a later step depends on, so that a restarted agent goes on as if it had
+  // never stopped; restore throws gei::InputError for a checkpoint that is not this house's.
+  virtual void saveCheckpoint(io::CheckpointWriter& w) const = 0;
+  virtual void restoreCheckpoint(const io::CheckpointReader& r) = 0;
 };
 
 }  // namespace gei::agent

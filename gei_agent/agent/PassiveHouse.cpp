@@ -1,6 +1,6 @@
 #include "gei_agent/agent/PassiveHouse.h"
 
-#include <filesystem>
+#include "common/core/Error.h"
 
 #include "common/io/CsvWriter.h"
 #include "gei_agent/house/Forecast.h"
@@ -29,18 +29,19 @@ MeterOutcome PassiveHouse::operate(SimSeconds t_k, int, bool served, const std::
     m.p_kw = load;
     m.q_kvar = house::reactiveKvar(params_, load, 0.0);
   }
-  log_.push_back({t_k, served, load, m.p_kw});
+  last_line_ = formatClock(t_k) + "," + (served ? "1" : "0") + "," + io::formatNumber(load) + "," + io::formatNumber(m.p_kw);
   return m;
 }
 
-void PassiveHouse::writePrivateLog(const std::string& path) const {
-  if (path.empty()) return;
-  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
-  io::CsvWriter csv(path, {"time", "served", "load_kw", "meter_kw"});
-  for (const auto& r : log_) {
-    csv << formatClock(r.t_s) << r.served << r.load_kw << r.p_kw;
-    csv.endRow();
-  }
+void PassiveHouse::saveCheckpoint(io::CheckpointWriter& w) const {
+  w.put("house.id", params_.house_id);
+  w.put("house.seed", static_cast<long long>(seed_));
+}
+
+void PassiveHouse::restoreCheckpoint(const io::CheckpointReader& r) {
+  if (r.integer("house.id") != params_.house_id || r.integer("house.seed") != static_cast<long long>(seed_))
+    throw InputError(r.origin() + ": not the checkpoint of house " + std::to_string(params_.house_id) + " seed " +
+                     std::to_string(seed_));
 }
 
 }  // namespace gei::agent

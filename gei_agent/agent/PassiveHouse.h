@@ -16,19 +16,17 @@ class PassiveHouse : public HouseBehaviour {
   state::FlexRange estimateRange(SimSeconds t_k, int dt_s, int horizon) override;
   MeterOutcome operate(SimSeconds t_k, int dt_s, bool served,
                        const std::vector<double>* dispatch_kw) override;
-  void writePrivateLog(const std::string& path) const override;
+  std::string logHeader() const override { return "time,served,load_kw,meter_kw"; }
+  std::string lastLogLine() const override { return last_line_; }
+  // A plain load has no state between steps: the checkpoint only names the house.
+  void saveCheckpoint(io::CheckpointWriter& w) const override;
+  void restoreCheckpoint(const io::CheckpointReader& r) override;
 
  private:
-  struct LogRow {
-    SimSeconds t_s;
-    bool served;
-    double load_kw;
-    double p_kw;
-  };
   house::HouseParams params_;
   profiles::DayProfiles profiles_;
   std::uint64_t seed_;
-  std::vector<LogRow> log_;
+  std::string last_line_;
 };
 
 }  // namespace gei::agent

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/core/SimTime.h"
+#include "common/io/Checkpoint.h"
 #include "common/profiles/DayProfiles.h"
 #include "gei_agent/house/HouseLog.h"
 #include "gei_agent/house/HouseModel.h"
@@ -89,6 +90,11 @@ class GeiHouse {
   void setState(const HouseState& s) { state_ = s; }
   const GeiHouseConfig& config() const { return cfg_; }
   const std::vector<HouseLogRow>& log() const { return log_; }
+  // Everything a later step depends on: the state, the last range and operation plans,
+  // the solvers' warm starts (GeiHouseCheckpoint.cpp). The log is the agent's to keep.
+  void saveCheckpoint(io::CheckpointWriter& w) const;
+  // Throws gei::InputError when the checkpoint is not one of this house's.
+  void restoreCheckpoint(const io::CheckpointReader& r);
   // The paper's forecast inputs for the horizon starting at t_k.
   HorizonInputs forecast(SimSeconds t_k) const;
 

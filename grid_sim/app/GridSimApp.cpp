@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <random>
 #include <set>
 #include <thread>
 
@@ -121,6 +122,12 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   double steps_wall_s = 0;  // every step from its GridState to its record (pacing excluded)
 
   std::set<int> absent;         // houses declared missing at a barrier deadline
+  std::set<int> returning;      // absent houses that said they are back: present from the next step
+  std::map<int, double> last_p_kw;  // each house's last reading, for the energy an absence cost
+  int current_step = -1;        // samples of earlier steps come too late to count
+  bool started = false;         // past the start-up: a "ready" is a restart
+  // A house's checkpoint names the run it belongs to (a restarted house goes on only in it).
+  const std::uint64_t run_id = (std::uint64_t{std::random_device{}()} << 32) ^ std::random_device{}();
   bool utility_alive = true;
   std::map<int, StepRecord> records;  // by step
   StepBarrier barrier;
@@ -135,6 +142,16 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     auto done = done_in.takeAll();
     for (auto& d : house_done_in.takeAll()) done.push_back(std::move(d));
     for (auto& d : done) {
+      if (const int id = houseOf(d.participant()); id >= 0 && d.phase() == 0 && started) {
+        // A house that says "ready" mid-run was restarted; "back" (or ready) from an
+        // absent one: it is present again from the next step.
+        if (d.step() < 0) {
+          log_->warn("step {}: {} started again: {}", current_step, d.participant(), d.note());
+          summary.restarted(id, current_step, d.note());
+        }
+        returning.insert(id);
+      }
+      if (d.step() < current_step) continue;
       if (d.step() >= 0) record(d.step()).done.push_back(d);
       if (!barrier.stepDone(d.participant(), d.step(), d.phase(), d.ok()))
         log_->debug("ignored StepDone {} step {} phase {}", d.participant(), d.step(), d.phase());
@@ -144,6 +161,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
         log_->warn("rejected: {}", why);
         continue;
       }
+      if (m.step() < current_step || absent.count(m.house_id())) continue;  // too late: counted absent
       record(m.step()).meter[m.house_id()] = m;
       barrier.sample(houseName(m.house_id()), m.step(), 4);
     }
@@ -152,12 +170,12 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
       barrier.sample(kUtility, p.step(), 3);
     }
     for (auto& r : range_in.takeAll())
-      if (s.house(r.house_id()) != nullptr) {
+      if (s.house(r.house_id()) != nullptr && r.step() >= current_step && !absent.count(r.house_id())) {
         record(r.step()).ranges[r.house_id()] = r;
         barrier.sample(houseName(r.house_id()), r.step(), 2);
       }
     for (auto& d : dispatch_in.takeAll())
-      if (s.house(d.house_id()) != nullptr) record(d.step()).dispatch[d.house_id()] = d;
+      if (s.house(d.house_id()) != nullptr && d.step() >= current_step) record(d.step()).dispatch[d.house_id()] = d;
   };
   auto liveHouses = [&] {
     std::vector<std::string> names;
@@ -212,6 +230,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     c.phase(phase);
     c.total_steps(s.steps());
     c.absent_houses(std::vector<int32_t>(absent.begin(), absent.end()));
+    c.run_id(run_id);
     clock_to_utility.write(c);
     if (dds::housesHearPhase(phase)) clock_to_houses.write(c);
     if (k >= 0) record(k).clocks.push_back(c);
@@ -225,6 +244,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   if (!await(-1, 0, everyone, lockstep::Completion::kStepDone, s.runtime.startup_deadline_s)) return kExitInterrupted;
   const double startup_s = duration<double>(steady_clock::now() - t_start).count();
   log_->info("all participants ready after {:.2f} s ({} absent)", startup_s, absent.size());
+  started = true;
+  returning.clear();
 
   std::vector<double> f_shift(s.gfms.size(), 0.0);
   nlohmann::json gfm_trips = nlohmann::json::array();  // {gfm, step, time out of service}
@@ -257,6 +278,16 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   for (int k = 0; k < s.steps() && !stop.load(); ++k) {
     const auto t_step = steady_clock::now();
     const auto t_k = s.stepTime(k);
+    current_step = k;
+    bell.reset();
+    pump();
+    // Houses that said they are back are present from this step.
+    for (int id : returning)
+      if (absent.erase(id)) {
+        log_->info("step {}: house {} is back", k, id);
+        summary.back(id, k);
+      }
+    returning.clear();
     sync_closes.clear();
     topology.setTgAvailable(t_k >= s.tg.returns_at_s);
     auto& rec = record(k);
@@ -373,6 +404,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
       ms.house_id(h.id);
       ms.step(k);
       ms.energized(topology.houseServed(h.id));
+      ms.absent(absent.count(h.id) > 0);
       // The smart meter's voltage from the last AC solution (1.0 before its bus has one).
       ms.voltage_pu(ms.energized() ? physics.voltagePu(h.bus, h.phases.empty() ? 1 : h.phases.front()).value_or(1.0) : 0.0);
       status_out.write(ms);
@@ -386,7 +418,12 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     // 5. What happens during the step.
     std::map<int, std::pair<double, double>> meter;
     for (const auto& [id, m] : rec.meter)
-      if (!absent.count(id)) meter[id] = {m.p_kw(), m.q_kvar()};
+      if (!absent.count(id)) {
+        meter[id] = {m.p_kw(), m.q_kvar()};
+        last_p_kw[id] = m.p_kw();
+      }
+    for (int id : absent)
+      summary.absentStep(id, topology.houseServed(id), std::max(0.0, last_p_kw[id]) * s.dt_s / 3600.0);
     std::vector<double> pv_kw;
     for (size_t i = 0; i < s.pvs.size(); ++i)
       pv_kw.push_back(std::min(pv_cap_kw[i], scenario::pvAvailableKw(s.pvs[i], profiles.ghiWm2(t_k))));

@@ -1,5 +1,7 @@
 #include "grid_sim/app/RunSummary.h"
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 
 #include "common/scenario/ScenarioLoader.h"
@@ -20,8 +22,30 @@ void RunSummary::step(int k, const std::vector<bool>& blocks, const std::vector<
   restored_kwh_ += served_kwh;
 }
 
+namespace {
+template <typename V>
+auto openAbsence(V& absences, int house_id) {
+  return std::find_if(absences.begin(), absences.end(), [&](const auto& a) { return a.house == house_id && !a.until; });
+}
+}  // namespace
+
 void RunSummary::absent(int house_id, int step, const std::string& reason) {
-  absent_.emplace(house_id, std::make_pair(step, reason));
+  if (openAbsence(absences_, house_id) == absences_.end()) absences_.push_back({house_id, step, std::nullopt, reason});
+}
+
+void RunSummary::absentStep(int house_id, bool energized, double estimate_kwh) {
+  const auto a = openAbsence(absences_, house_id);
+  if (a == absences_.end() || !energized) return;
+  ++a->energized_steps;
+  a->unserved_kwh_estimate += estimate_kwh;
+}
+
+void RunSummary::back(int house_id, int step) {
+  if (const auto a = openAbsence(absences_, house_id); a != absences_.end()) a->until = step - 1;
+}
+
+void RunSummary::restarted(int house_id, int step, const std::string& note) {
+  restarts_.push_back({{"who", "house_" + std::to_string(house_id)}, {"step", step}, {"said", note}});
 }
 
 void RunSummary::write(const std::string& path, double wall_s) const {
@@ -45,10 +69,19 @@ void RunSummary::write(const std::string& path, double wall_s) const {
   j["tg_synchronized_at"] = clock(tg_at_);
   j["houses_restored"] = houses_restored_;
   j["restored_load_kwh"] = std::round(restored_kwh_ * 1000.0) / 1000.0;
+  // Each absence of a house: its steps, and the energy it was not served while its meter
+  // was energized, estimated from its last reading (the house's own data never comes).
   json absent = json::array();
-  for (const auto& [id, why] : absent_)
-    absent.push_back({{"house", id}, {"since_step", why.first}, {"reason", why.second}});
+  for (const auto& a : absences_)
+    absent.push_back({{"house", a.house},
+                      {"since_step", a.since},
+                      {"until_step", a.until ? json(*a.until) : json(nullptr)},
+                      {"steps", (a.until ? *a.until + 1 : s_.steps()) - std::max(a.since, 0)},
+                      {"reason", a.reason},
+                      {"energized_steps", a.energized_steps},
+                      {"unserved_kwh_estimate", std::round(a.unserved_kwh_estimate * 1000.0) / 1000.0}});
   j["absent_houses"] = absent;
+  j["house_restarts"] = restarts_;
   j["refused_commands"] = refused_;
   for (const auto& [key, value] : extra_.items()) j[key] = value;
   j["wall_s"] = std::round(wall_s * 100.0) / 100.0;

@@ -17,7 +17,14 @@ class RunSummary {
   // Called once per step with the state during the step.
   void step(int k, const std::vector<bool>& block_energized, const std::vector<bool>& switch_closed,
             bool tg_connected, int houses_served, double served_kwh);
+  // A house counted absent from `step` (opens an interval unless one is open).
   void absent(int house_id, int step, const std::string& reason);
+  // Each step a house is absent: energized or not, and what it drew at its last reading.
+  void absentStep(int house_id, bool energized, double estimate_kwh);
+  // The house is back from `step`: its open interval ends at step - 1.
+  void back(int house_id, int step);
+  // A house process that said "ready" after the start: restarted, with what it said.
+  void restarted(int house_id, int step, const std::string& note);
   void refused(int count) { refused_ += count; }
   // Everything else (later issues add fields); written as given.
   nlohmann::json& extra() { return extra_; }
@@ -29,7 +36,15 @@ class RunSummary {
   std::optional<int> tg_at_;
   std::vector<int> houses_restored_;
   double restored_kwh_ = 0;
-  std::map<int, std::pair<int, std::string>> absent_;
+  struct Absence {
+    int house = 0, since = 0;
+    std::optional<int> until;  // the last absent step; none while still absent
+    std::string reason;
+    int energized_steps = 0;
+    double unserved_kwh_estimate = 0;
+  };
+  std::vector<Absence> absences_;  // in the order they began
+  nlohmann::json restarts_ = nlohmann::json::array();
   int refused_ = 0;
   nlohmann::json extra_ = nlohmann::json::object();
 };
