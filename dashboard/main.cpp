@@ -3,6 +3,8 @@
 //   dashboard --replay RUN_DIR [--scenario S] [--port P]
 #include <CLI/CLI.hpp>
 
+#include <iostream>
+
 #include "common/core/ExitCode.h"
 #include "common/runtime/Node.h"
 #include "dashboard/app/DashboardApp.h"
@@ -23,7 +25,10 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
-    return rc == 0 ? gei::kExitOk : gei::kExitBadInput;
+    if (rc == 0) return gei::kExitOk;
+    std::cerr << "expected: dashboard --scenario FILE [--domain D] [--port P] (live), or dashboard --replay RUN_DIR "
+                 "[--scenario FILE] [--port P]\n";
+    return gei::kExitBadInput;
   }
   const auto& stop = gei::runtime::installStopHandler();
   auto log = gei::runtime::makeLogger("dashboard", "");

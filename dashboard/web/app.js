@@ -46,6 +46,10 @@ function drawFeeder() {
   svg.setAttribute("preserveAspectRatio", "xMidYMid meet");
   const scale = (maxX - minX + 2 * pad) / 1000;  // symbol sizes relative to the drawing
   svg.dataset.scale = scale;
+  svg.style.fontSize = `${18 * scale}px`;
+  svg.style.strokeWidth = "0";
+  const style = el("style", {}, svg);
+  style.textContent = `#feeder text { stroke-width: ${5 * scale}px; } #feeder .block-label { font-size: ${26 * scale}px; }`;
 
   const byBlock = {};
   for (const l of layout.lines) {
@@ -57,7 +61,8 @@ function drawFeeder() {
     const g = el("g", { class: "block", "data-name": name, "data-energized": "0", "data-island": "-1" }, blocksG);
     for (const l of byBlock[name] || []) {
       const [x1, y1] = toScreen(l.x1, l.y1), [x2, y2] = toScreen(l.x2, l.y2);
-      el("line", { class: "line dead", x1, y1, x2, y2 }, g);
+      el("line", { class: "line dead", x1, y1, x2, y2, stroke: DEAD, "stroke-width": 3 * scale,
+                   "stroke-dasharray": `${8 * scale} ${6 * scale}` }, g);
     }
     const buses = layout.buses.filter((b) => b.block === name);
     if (buses.length > 0 && (byBlock[name] || []).length > 0) {
@@ -158,6 +163,10 @@ function updateFeeder(step) {
   const grid = step && step.grid;
   if (!grid) return;
   const colours = islandColours(grid);
+  const islands = Object.keys(colours).length;
+  const islandsEl = document.getElementById("islands");
+  islandsEl.dataset.islands = String(islands);
+  islandsEl.textContent = islands === 1 ? "1 island" : `${islands} islands`;
   const energized = {};
   for (const b of grid.blocks) {
     energized[b.name] = b;
@@ -165,9 +174,12 @@ function updateFeeder(step) {
     if (!g) continue;
     g.dataset.energized = b.energized ? "1" : "0";
     g.dataset.island = String(b.island);
+    const sc = Number(svg.dataset.scale);
     for (const line of g.querySelectorAll("line")) {
       line.setAttribute("class", b.energized ? "line live" : "line dead");
       line.setAttribute("stroke", b.energized ? colours[b.island] : DEAD);
+      line.setAttribute("stroke-width", (b.energized ? 8 : 3) * sc);
+      line.setAttribute("stroke-dasharray", b.energized ? "none" : `${8 * sc} ${6 * sc}`);
     }
   }
   for (const w of grid.switches) {
@@ -212,12 +224,15 @@ function lineChart(id, series, limits, opts) {
   let vals = [];
   for (const s of series) for (const p of s.points) if (Number.isFinite(p[1])) vals.push(p[1]);
   for (const l of limits) vals.push(l.value);
+  if (opts && opts.bars) for (const b of opts.bars) vals.push(b.parts.reduce((a, p) => a + p.value, 0));
   if (opts && opts.floor !== undefined) vals.push(opts.floor);
   if (vals.length === 0) vals = [0, 1];
   let lo = Math.min(...vals), hi = Math.max(...vals);
   if (hi - lo < 1e-9) { lo -= 0.5; hi += 0.5; }
   const padv = 0.08 * (hi - lo);
-  lo -= padv; hi += padv;
+  // A chart with a floor (counts, energy) starts at it; the others get a margin.
+  lo = opts && opts.floor !== undefined && lo >= opts.floor ? lo : lo - padv;
+  hi += padv + (opts && (opts.bars || opts.legend) ? 0.15 * (hi - lo) : 0);
   const X = (k) => L + (n <= 1 ? 0 : (k / (n - 1)) * (W - L - R));
   const Y = (v) => T + (1 - (v - lo) / (hi - lo)) * (H - T - B);
   for (let i = 0; i <= 3; i++) {
@@ -340,7 +355,7 @@ function updateEvents(steps, upto) {
 function updateStatus(step, steps) {
   const stepEl = document.getElementById("step");
   stepEl.dataset.step = step ? String(step.step) : "-1";
-  stepEl.textContent = step ? `Step ${step.step} of ${layout.total_steps - 1}` : "Step –";
+  stepEl.textContent = step ? `Step ${step.step} / ${layout.total_steps - 1}` : "Step –";
   setText("time", step ? step.time : "--:--");
   const phaseEl = document.getElementById("phase");
   let phase = state.phase;
