@@ -24,6 +24,7 @@ packages=(
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libgtest-dev
   python3 python3-matplotlib python3-numpy python3-yaml
   iproute2 nftables
+  libcpp-httplib-dev chromium python3-websocket
 )
 missing=()
 for p in "${packages[@]}"; do
