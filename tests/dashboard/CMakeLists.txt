@@ -6,3 +6,5 @@ foreach(t live same_results replay bad_input)
            WORKING_DIRECTORY ${GEI_SOURCE_ROOT})
   set_tests_properties(dashboard_${t} PROPERTIES LABELS dashboard TIMEOUT 180)
 endforeach()
+
+gei_test(dashboard_core_test SOURCES DashboardCoreTest.cpp DEPS gei_dashboard_core gei_scenario gei_feeder LABELS dashboard)
