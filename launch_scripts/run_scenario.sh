@@ -9,6 +9,14 @@
 #   --bin DIR                 where the executables are (default build/bin)
 #   --skip-house ID           fault injection: never start this house's agent
 #   --kill-house ID --kill-after S   fault injection: kill that agent S seconds after start
+#   --kill house_ID --kill-at-step K [--kill-phase ranges|operation] [--restart-after S]
+#                             kill -9 of that house at step K (0-based) before its range
+#                             (default) or its operation; restarted S seconds later with
+#                             --resume when --restart-after is given
+#   --restart-failed [N]      a house process that dies is restarted with --resume, at most
+#                             N times (default 3); DIR/logs/restarts.log says who and when
+#   --absent-house ID --absent-steps K-M   the reference for an absence: that house is
+#                             silent for steps K..M and back after, without a crash
 #   --utility-opt OPT         pass OPT on to utility_controller run (repeatable), e.g.
 #                             --utility-opt --snapshots (MILP inputs to DIR/snapshots)
 #   --secure                  DDS Security: certificates and permissions per participant
@@ -20,11 +28,12 @@
 # its PID. Exit code: 0 when every process ended well, else the first failure's code.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,22p' "$0"; }
+usage() { sed -n '2,30p' "$0"; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 scenario="$1"; shift
 out=""; controller=""; domain=$(( ($$ % 200) + 20 )); discovery=server; ds_port=""
 bin="$root/build/bin"; skip_house=""; kill_house=""; kill_after=""; utility_opts=(); secure=0; security_dir=""
+kill_who=""; kill_step=""; kill_phase=ranges; restart_after=""; restart_max=0; absent_house=""; absent_steps=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) out="$2"; shift 2 ;;
@@ -37,6 +46,13 @@ while [[ $# -gt 0 ]]; do
     --kill-house) kill_house="$2"; shift 2 ;;
     --kill-after) kill_after="$2"; shift 2 ;;
     --utility-opt) utility_opts+=("$2"); shift 2 ;;
+    --kill) kill_who="$2"; shift 2 ;;
+    --kill-at-step) kill_step="$2"; shift 2 ;;
+    --kill-phase) kill_phase="$2"; shift 2 ;;
+    --restart-after) restart_after="$2"; shift 2 ;;
+    --restart-failed) if [[ "${2:-}" =~ ^[0-9]+$ ]]; then restart_max="$2"; shift 2; else restart_max=3; shift; fi ;;
+    --absent-house) absent_house="$2"; shift 2 ;;
+    --absent-steps) absent_steps="$2"; shift 2 ;;
     --secure) secure=1; shift ;;
     --security-dir) security_dir="$2"; secure=1; shift 2 ;;
     -h|--help) usage; exit 0 ;;
@@ -46,6 +62,17 @@ done
 [[ -n "$out" ]] || { echo "run_scenario.sh: --out DIR is required" >&2; exit 2; }
 [[ -f "$scenario" ]] || { echo "run_scenario.sh: scenario file '$scenario' not found" >&2; exit 2; }
 [[ "$discovery" == server || "$discovery" == simple ]] || { echo "run_scenario.sh: --discovery expects server or simple, got '$discovery'" >&2; exit 2; }
+bad() { echo "run_scenario.sh: $1" >&2; exit 2; }
+if [[ -n "$kill_who" ]]; then
+  [[ "$kill_who" =~ ^house_[0-9]+$ ]] ||
+    bad "--kill expects house_<id> (a house agent; the utility, grid_sim and the discovery server have no restart yet), got '$kill_who'"
+  [[ "$kill_step" =~ ^[0-9]+$ ]] || bad "--kill needs --kill-at-step K with K a step number (0-based), got '$kill_step'"
+  [[ "$kill_phase" == ranges || "$kill_phase" == operation ]] || bad "--kill-phase expects ranges or operation, got '$kill_phase'"
+fi
+[[ -z "$restart_after" || "$restart_after" =~ ^[0-9]+([.][0-9]+)?$ ]] || bad "--restart-after expects seconds, got '$restart_after'"
+[[ -z "$restart_after" || -n "$kill_who" ]] || bad "--restart-after goes with --kill"
+[[ -z "$absent_house$absent_steps" || ( -n "$absent_house" && "$absent_steps" =~ ^[0-9]+-[0-9]+$ ) ]] ||
+  bad "--absent-house ID goes with --absent-steps K-M (0-based steps), got '$absent_house' and '$absent_steps'"
 for exe in grid_sim utility_controller gei_agent; do
   [[ -x "$bin/$exe" ]] || { echo "run_scenario.sh: $bin/$exe missing; run launch_scripts/setup.sh" >&2; exit 2; }
 done
@@ -93,16 +120,29 @@ elif [[ "$discovery" == server ]]; then
 fi
 
 next_id=0  # RTPS participant ids in secure mode: grid_sim 0, utility 1, houses 2..
-start() {  # name, command...
+declare -A id_of=() cmd_of=() restarts_of=()
+start() {  # name, command...  (a restart of the same name keeps its participant id)
   local name="$1"; shift
+  cmd_of[$name]="$(printf '%q ' "$@")"
   if [[ $secure -eq 1 ]]; then
-    export GEI_DDS_PARTICIPANT_ID=$next_id
-    if (( next_id < 2 )); then export GEI_DDS_PEERS="$all_peers"; else export GEI_DDS_PEERS="$hub_peers"; fi
-    next_id=$((next_id + 1))
+    [[ -n "${id_of[$name]:-}" ]] || { id_of[$name]=$next_id; next_id=$((next_id + 1)); }
+    export GEI_DDS_PARTICIPANT_ID=${id_of[$name]}
+    if (( id_of[$name] < 2 )); then export GEI_DDS_PEERS="$all_peers"; else export GEI_DDS_PEERS="$hub_peers"; fi
   fi
-  "$@" > "$out/logs/$name.out" 2>&1 &
+  "$@" >> "$out/logs/$name.out" 2>&1 &
   pids+=($!)
   pid_name[$!]="$name"
+}
+drop_pid() { local q keep=(); for q in "${pids[@]}"; do [[ "$q" != "$1" ]] && keep+=("$q"); done; pids=("${keep[@]}"); }
+# Starts a dead house again with --resume (and without its fault injection).
+restart() {  # old pid, why
+  local old="$1" name="${pid_name[$1]}" cmd
+  cmd="${cmd_of[$name]//--crash-at $kill_step:$kill_phase /}"
+  eval "start $name $cmd --resume"
+  drop_pid "$old"
+  restarts_of[$name]=$(( ${restarts_of[$name]:-0} + 1 ))
+  step=$(grep -o "\] step [0-9]*/" "$out/logs/grid_sim.log" 2>/dev/null | tail -1 | grep -o "[0-9]*" | head -1)
+  echo "$(date -u +%H:%M:%S) $name restarted (${restarts_of[$name]}): $2; grid_sim had completed ${step:-0} steps" >> "$out/logs/restarts.log"
 }
 common=(--scenario "$scenario" --domain "$domain" --out "$out")
 start grid_sim "$bin/grid_sim" run "${common[@]}"
@@ -111,7 +151,10 @@ start utility "$bin/utility_controller" run "${common[@]}" ${controller:+--contr
 n=0
 for h in $houses; do
   [[ "$h" == "$skip_house" ]] && { echo "fault injection: house $h not started" > "$out/logs/house_$h.out"; continue; }
-  start "house_$h" "$bin/gei_agent" run "${common[@]}" --house "$h"
+  fault=()
+  [[ "house_$h" == "$kill_who" ]] && fault=(--crash-at "$kill_step:$kill_phase")
+  [[ "$h" == "$absent_house" ]] && fault+=(--absent-steps "$absent_steps")
+  start "house_$h" "$bin/gei_agent" run "${common[@]}" --house "$h" "${fault[@]}"
   n=$((n + 1))
 done
 echo "run_scenario: grid_sim, utility and $n houses started (domain $domain, discovery $discovery); results in $out"
@@ -122,12 +165,36 @@ if [[ -n "$kill_house" ]]; then
   ( sleep "${kill_after:-5}"; kill -KILL "$killed_pid" 2>/dev/null ) &
 fi
 
-# The run ends when grid_sim ends; the others follow its final clock.
+# The run ends when grid_sim ends; the others follow its final clock. Meanwhile a house
+# that dies is restarted when asked (--kill ... --restart-after, --restart-failed).
+if [[ -n "$restart_after" || $restart_max -gt 0 ]]; then
+  while kill -0 "$gs_pid" 2>/dev/null; do
+    for p in "${pids[@]}"; do
+      [[ -z "$p" || "$p" == "$gs_pid" ]] && continue
+      name="${pid_name[$p]}"
+      [[ "$name" == house_* ]] || continue
+      kill -0 "$p" 2>/dev/null && continue
+      wait "$p" 2>/dev/null; prc=$?
+      [[ $prc -eq 0 ]] && { drop_pid "$p"; continue; }
+      if [[ "$name" == "$kill_who" && -n "$restart_after" && ${restarts_of[$name]:-0} -eq 0 ]]; then
+        sleep "$restart_after"; restart "$p" "killed at step $kill_step ($kill_phase), restarted after $restart_after s"
+      elif (( ${restarts_of[$name]:-0} < restart_max )); then
+        restart "$p" "exited with code $prc"
+      else
+        drop_pid "$p"
+        echo "run_scenario: $name exited with code $prc and is not restarted" >&2
+        [[ "$name" == "$kill_who" && -z "$restart_after" ]] || failed_rc=${failed_rc:-$prc}
+      fi
+    done
+    sleep 0.2
+  done
+fi
 wait "$gs_pid"; rc_gs=$?
-rc=0
+rc=${failed_rc:-0}
 [[ $rc_gs -ne 0 ]] && { echo "run_scenario: grid_sim failed with exit code $rc_gs" >&2; rc=$rc_gs; }
 deadline=$((SECONDS + 30))
-for p in "${pids[@]:1}"; do
+for p in "${pids[@]}"; do
+  [[ -z "$p" || "$p" == "$gs_pid" ]] && continue
   while kill -0 "$p" 2>/dev/null && [[ $SECONDS -lt $deadline ]]; do sleep 0.2; done
   if kill -0 "$p" 2>/dev/null; then
     echo "run_scenario: ${pid_name[$p]} did not stop after the run; killing it" >&2
@@ -136,7 +203,7 @@ for p in "${pids[@]:1}"; do
     continue
   fi
   wait "$p"; prc=$?
-  if [[ $prc -ne 0 && "$p" != "$killed_pid" ]]; then
+  if [[ $prc -ne 0 && "$p" != "$killed_pid" && ( "${pid_name[$p]}" != "$kill_who" || -n "$restart_after" ) ]]; then
     echo "run_scenario: ${pid_name[$p]} failed with exit code $prc (log: $out/logs/${pid_name[$p]}.log)" >&2
     [[ $rc -eq 0 ]] && rc=$prc
   fi

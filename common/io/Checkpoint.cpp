@@ -68,7 +68,7 @@ void CheckpointWriter::save(const std::string& path) const {
 
 CheckpointReader CheckpointReader::load(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the checkpoint");
+  if (!in || !std::filesystem::is_regular_file(path)) throw InputError(path + ": cannot read the checkpoint (not a readable file)");
   std::ostringstream ss;
   ss << in.rdbuf();
   return parse(ss.str(), path);

@@ -29,7 +29,8 @@ std::shared_ptr<spdlog::logger> makeLogger(const std::string& name, const std::s
   sinks.push_back(std::make_shared<spdlog::sinks::stderr_sink_mt>());
   if (!log_file.empty()) {
     std::filesystem::create_directories(std::filesystem::path(log_file).parent_path());
-    sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file, true));
+    // Appended, not truncated: a restarted process keeps what the one before it logged.
+    sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file, false));
   }
   auto logger = std::make_shared<spdlog::logger>(name, sinks.begin(), sinks.end());
   logger->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");

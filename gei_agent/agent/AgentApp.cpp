@@ -67,7 +67,11 @@ class HouseLoop {
     if (!state_path_.empty() && std::filesystem::exists(state_path_)) {
       try {
         found_ = io::CheckpointReader::load(state_path_);
+        found_note_ = "checkpoint after step " + std::to_string(found_->integer("agent.step"));
+        found_->text("agent.run_id");
+        found_->integer("agent.log_rows");
       } catch (const InputError& e) {
+        found_.reset();
         log_.error("{}; starting as a new house", e.what());
         found_note_ = "checkpoint unreadable: a new house";
       }
@@ -75,7 +79,6 @@ class HouseLoop {
       log_.warn("--resume: no checkpoint at {}; starting as a new house", state_path_.empty() ? "(no --out)" : state_path_);
       found_note_ = "no checkpoint: a new house";
     }
-    if (found_) found_note_ = "checkpoint after step " + std::to_string(found_->integer("agent.step"));
   }
 
   // The run's exit code once it is decided.

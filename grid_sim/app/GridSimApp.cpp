@@ -152,7 +152,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
         returning.insert(id);
       }
       if (d.step() < current_step) continue;
-      if (d.step() >= 0) record(d.step()).done.push_back(d);
+      // A "back" is a signal, not a result: when it lands in the step depends on timing.
+      if (d.step() >= 0 && d.phase() != 0) record(d.step()).done.push_back(d);
       if (!barrier.stepDone(d.participant(), d.step(), d.phase(), d.ok()))
         log_->debug("ignored StepDone {} step {} phase {}", d.participant(), d.step(), d.phase());
     }

@@ -265,3 +265,47 @@ TEST(house_agent, SameSeedSameRunDifferentSeedDifferentMeter) {
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);  // the forecast errors differ
 }
+
+// A house restored from its checkpoint after step 3 solves steps 4-8 exactly as the
+// house that never stopped: same ranges, same meter, same state, bit for bit.
+TEST(house_checkpoint, ARestoredHouseGoesOnBitForBit) {
+  auto drive = [](GeiHouse& h, gei::SimSeconds t) {
+    const FlexRange r = h.estimateRange(t);
+    const bool served = t >= 9 * 3600 + 2 * 900;
+    std::vector<double> mid(12);
+    for (std::size_t j = 0; j < 12; ++j) mid[j] = 0.3 * r.lower_kw[j] + 0.7 * r.upper_kw[j];
+    const MeterSample m = h.operate(t, served, served ? &mid : nullptr);
+    std::vector<double> out = r.lower_kw;
+    out.insert(out.end(), r.upper_kw.begin(), r.upper_kw.end());
+    out.push_back(m.p_kw);
+    out.push_back(m.q_kvar);
+    out.push_back(h.state().battery_energy_kwh);
+    out.push_back(h.state().room_temp_c);
+    return out;
+  };
+  GeiHouse whole(drawHouseParams(11, 38), day(), 11);
+  GeiHouse first(drawHouseParams(11, 38), day(), 11);
+  gei::io::CheckpointWriter w;
+  for (int k = 0; k < 4; ++k) {
+    const gei::SimSeconds t = 9 * 3600 + k * 900;
+    EXPECT_EQ(drive(whole, t), drive(first, t)) << k;
+  }
+  first.saveCheckpoint(w);
+  GeiHouse restored(drawHouseParams(11, 38), day(), 11);
+  restored.restoreCheckpoint(gei::io::CheckpointReader::parse(w.text(), "test"));
+  GeiHouse fresh(drawHouseParams(11, 38), day(), 11);  // what a restart without it would do
+  bool fresh_differs = false;
+  for (int k = 4; k < 9; ++k) {
+    const gei::SimSeconds t = 9 * 3600 + k * 900;
+    const auto a = drive(whole, t), b = drive(restored, t), c = drive(fresh, t);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]) << "step " << k << " value " << i;
+    fresh_differs = fresh_differs || a != c;
+  }
+  EXPECT_TRUE(fresh_differs) << "a house started over must differ, or the test shows nothing";
+  // Another house's checkpoint is refused, and leaves the house as it was.
+  GeiHouse other(drawHouseParams(11, 50), day(), 11);
+  const auto before = other.state().battery_energy_kwh;
+  EXPECT_THROW(other.restoreCheckpoint(gei::io::CheckpointReader::parse(w.text(), "test")), gei::InputError);
+  EXPECT_EQ(other.state().battery_energy_kwh, before);
+}

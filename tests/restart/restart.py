@@ -1,0 +1,203 @@
+#!/usr/bin/env python3
+"""A house that crashes and comes back (issue: any process can crash and come back).
+
+Usage: restart.py TEST. Each test runs the five-house scenario for 6 steps, paced so that
+a kill lands in a known step, over real DDS on its own domain ids (150-169).
+"""
+import json
+import pathlib
+import shutil
+import subprocess
+import sys
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests/integration"))
+from integration import WALL_FIELDS, check, check_same_results, fail, rows, run, variant  # noqa: E402
+
+# 1.5 s a step, a 3 s barrier deadline: a restart after 0.5 s is in time, after 5 s it is not.
+PACED = [("end: \"10:00\"", "end: \"10:30\""), ("pacing_s: 0", "pacing_s: 1.5"), ("phase_deadline_s: 10", "phase_deadline_s: 3")]
+HOUSE = 59
+
+
+def summary(r):
+    return json.loads((r / "summary.json").read_text())
+
+
+def same_apart_from_restarts(a, b):
+    """The two runs' CSVs and summaries are equal apart from wall-clock fields and restart records."""
+    for r in (a, b):
+        s = summary(r)
+        s.pop("house_restarts", None)
+        (r / "summary.json").write_text(json.dumps(s, indent=2))
+    return check_same_results(a, b)
+
+
+def private_log(r, house=HOUSE):
+    """The house's private log without its wall-clock column."""
+    lines = (r / f"houses/house_{house}.csv").read_text().splitlines()
+    head = lines[0].split(",")
+    drop = head.index("solve_ms") if "solve_ms" in head else None
+    return [",".join(v for i, v in enumerate(line.split(",")) if i != drop) for line in lines]
+
+
+def readings(r, house=HOUSE):
+    return sorted(int(m["step"]) for m in rows(r, "MeterReading.csv") if m["house_id"] == str(house))
+
+
+def check_rows_unique(r):
+    """No recorder row twice: one per topic, step and key."""
+    for name, keys in (("MeterReading.csv", ["house_id"]), ("FlexibilityRange.csv", ["house_id", "interval"]),
+                       ("MeterStatus.csv", ["house_id"]), ("DispatchSignal.csv", ["house_id", "interval"])):
+        seen = [(m["step"], *(m[k] for k in keys)) for m in rows(r, name)]
+        check(len(seen) == len(set(seen)), f"{name} holds a row twice")
+
+
+def restarts(r):
+    return summary(r)["house_restarts"]
+
+
+def test_absent_reference():
+    """--absent-house: the house misses exactly steps 1-2, is served again after, lives only its own steps."""
+    sc = variant(PACED, "absent")
+    r = run(sc, 150, "--absent-house", str(HOUSE), "--absent-steps", "1-2")
+    s = summary(r)
+    a = s["absent_houses"]
+    check(len(a) == 1 and a[0]["house"] == HOUSE and a[0]["since_step"] == 1 and a[0]["until_step"] == 2 and a[0]["steps"] == 2,
+          f"one absence of house {HOUSE} over steps 1-2: {a}")
+    check(readings(r) == [0, 3, 4, 5], f"house {HOUSE}'s readings at steps {readings(r)}, expected 0, 3, 4, 5")
+    ranges = sorted({int(x["step"]) for x in rows(r, "FlexibilityRange.csv") if x["house_id"] == str(HOUSE)})
+    check(ranges == [0, 3, 4, 5], f"its ranges at steps {ranges}")
+    log = private_log(r)
+    check(len(log) == 1 + 4, f"its private log holds the 4 steps it lived: {len(log) - 1} rows")
+    served = [int(st["energized"]) for st in rows(r, "MeterStatus.csv") if st["house_id"] == str(HOUSE)]
+    check(served[-1] == 1, f"served again after its absence: energized per step {served}")
+    check(restarts(r) == [], f"no restart recorded: {restarts(r)}")
+    check_rows_unique(r)
+    print(f"PASS absent reference (house {HOUSE} away for steps 1-2, energized per step {served})")
+
+
+def test_seamless_restart():
+    """Killed before its range at step 1 and back within the deadline: the fault-free run's files."""
+    sc = variant(PACED, "seamless")
+    clean = run(sc, 151)
+    r = run(sc, 152, "--kill", f"house_{HOUSE}", "--kill-at-step", "1", "--restart-after", "0.5")
+    rs = restarts(r)
+    check(len(rs) == 1 and rs[0]["who"] == f"house_{HOUSE}" and "checkpoint after step 0" in rs[0]["said"],
+          f"one restart of house {HOUSE}, from its checkpoint after step 0: {rs}")
+    check(summary(r)["absent_houses"] == [], f"never absent: {summary(r)['absent_houses']}")
+    check("restarted (1)" in (r / "logs/restarts.log").read_text(), "restarts.log names it")
+    check(private_log(r) == private_log(clean), "its private log equals the fault-free run's (solve times apart)")
+    check_rows_unique(r)
+    files = same_apart_from_restarts(clean, r)
+    print(f"PASS seamless restart ({len(files)} CSV files and summary.json as without the crash)")
+
+
+def test_restart_after_absence():
+    """Back after the deadline: absent for some steps, then the reference absence's files exactly."""
+    sc = variant(PACED, "late")
+    r = run(sc, 153, "--kill", f"house_{HOUSE}", "--kill-at-step", "1", "--restart-after", "5")
+    a = summary(r)["absent_houses"]
+    check(len(a) == 1 and a[0]["since_step"] == 1 and a[0]["until_step"] is not None and a[0]["until_step"] < 5,
+          f"one absence from step 1 that ends before the last step: {a}")
+    until = a[0]["until_step"]
+    check(readings(r) == [0] + list(range(until + 1, 6)), f"readings at {readings(r)}")
+    ref = run(sc, 154, "--absent-house", str(HOUSE), "--absent-steps", f"1-{until}")
+    check(private_log(r) == private_log(ref), "its private log equals the reference absence's")
+    check_rows_unique(r)
+    files = same_apart_from_restarts(ref, r)
+    print(f"PASS restart after absence (away for steps 1-{until}; {len(files)} CSV files as the reference absence)")
+
+
+def test_restart_in_operation():
+    """Killed after its range, before its operation, back within the deadline: the fault-free files."""
+    sc = variant(PACED, "operation")
+    clean = run(sc, 155)
+    r = run(sc, 156, "--kill", f"house_{HOUSE}", "--kill-at-step", "2", "--kill-phase", "operation", "--restart-after", "0.5")
+    check(len(restarts(r)) == 1 and "checkpoint after step 1" in restarts(r)[0]["said"], f"restart record: {restarts(r)}")
+    check(private_log(r) == private_log(clean), "its private log equals the fault-free run's")
+    check_rows_unique(r)
+    files = same_apart_from_restarts(clean, r)
+    print(f"PASS restart in operation ({len(files)} CSV files as without the crash)")
+
+
+def test_restart_without_checkpoint():
+    """A house restarted without its checkpoint says so and is recorded as new; the run goes on."""
+    sc = variant(PACED, "nocheckpoint")
+    out = pathlib.Path(tempfile.mkdtemp(prefix="gei_run_"))
+    # Its checkpoint cannot be written (a folder stands where the file goes): it starts over.
+    (out / "houses").mkdir(mode=0o700)
+    (out / f"houses/house_{HOUSE}.state").mkdir()
+    p = subprocess.run([str(ROOT / "launch_scripts/run_scenario.sh"), str(sc), "--out", str(out), "--domain", "157",
+                        "--kill", f"house_{HOUSE}", "--kill-at-step", "2", "--restart-after", "0.5"],
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=600)
+    print(p.stdout)
+    check(p.returncode == 0, f"exit code {p.returncode}")
+    rs = restarts(out)
+    check(len(rs) == 1 and "a new house" in rs[0]["said"], f"the restart is recorded as a new house: {rs}")
+    log = (out / f"logs/house_{HOUSE}.log").read_text()
+    check("checkpoint was not saved" in log and "starting as a new house" in log, "its log says why")
+    check(readings(out) == list(range(6)), f"it went on: readings at {readings(out)}")
+    print("PASS restart without checkpoint (recorded as a new house)")
+
+
+def test_checkpoint_of_another_run():
+    """Checkpoints left in the folder by an earlier run are not taken up by a new one."""
+    sc = variant(PACED, "another")
+    first = run(sc, 158)
+    again = pathlib.Path(str(first) + "_again")
+    shutil.copytree(first, again)
+    for f in list(again.glob("*.csv")) + [again / "summary.json"]:
+        f.unlink()
+    p = subprocess.run([str(ROOT / "launch_scripts/run_scenario.sh"), str(sc), "--out", str(again), "--domain", "159"],
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=600)
+    check(p.returncode == 0, f"exit code {p.returncode}: {p.stdout}")
+    check("belongs to another run" in (again / f"logs/house_{HOUSE}.log").read_text(), "the house says so")
+    check(private_log(again) == private_log(first), "its private log starts over and equals the first run's")
+    check_same_results(first, again)
+    print("PASS checkpoint of another run (ignored; the same results as the first run)")
+
+
+def test_restart_failed():
+    """--restart-failed restarts a house that died (no --restart-after), and logs it."""
+    sc = variant(PACED, "failed")
+    clean = run(sc, 160)
+    r = run(sc, 161, "--kill", f"house_{HOUSE}", "--kill-at-step", "3", "--restart-failed", "2")
+    check(len(restarts(r)) == 1, f"one restart: {restarts(r)}")
+    check("exited with code" in (r / "logs/restarts.log").read_text(), "restarts.log says why")
+    check(readings(r)[-1] == 5, f"it lived to the end: readings at {readings(r)}")
+    a = summary(r)["absent_houses"]
+    if a:  # back within the deadline: no absence; else one that ended
+        check(len(a) == 1 and a[0]["until_step"] is not None, f"an absence that ended: {a}")
+    else:
+        same_apart_from_restarts(clean, r)
+    print(f"PASS restart failed (absences {a})")
+
+
+def test_bad_options():
+    """Fault options with bad values are refused with exit 2 and a message naming them."""
+    cases = [(["--kill", "utility", "--kill-at-step", "1"], "--kill expects house_<id>"),
+             (["--kill", "house_59"], "--kill-at-step"),
+             (["--kill", "house_59", "--kill-at-step", "1", "--kill-phase", "plan"], "--kill-phase expects"),
+             (["--restart-after", "3"], "--restart-after goes with --kill"),
+             (["--absent-house", "59", "--absent-steps", "3"], "--absent-steps K-M")]
+    for extra, words in cases:
+        p = subprocess.run([str(ROOT / "launch_scripts/run_scenario.sh"), str(ROOT / "tests/data/scenarios/five_houses.yaml"),
+                            "--out", "/tmp/gei_bad_restart", *extra], capture_output=True, text=True, timeout=60)
+        check(p.returncode == 2 and words in p.stderr, f"{extra}: exit {p.returncode}, stderr {p.stderr!r}")
+    agent = ROOT / "build/bin/gei_agent"
+    for extra, words in ((["--absent-steps", "2-1"], "expected K-M"), (["--crash-at", "1:plan"], "K:ranges or K:operation"),
+                         (["--absent-steps", "3-9"], "the scenario has steps 0..3")):
+        p = subprocess.run([str(agent), "run", "--scenario", str(ROOT / "tests/data/scenarios/five_houses.yaml"), "--house", "59",
+                            "--domain", "169", *extra], capture_output=True, text=True, timeout=60)
+        check(p.returncode == 2 and words in (p.stdout + p.stderr), f"gei_agent {extra}: exit {p.returncode}, {p.stdout + p.stderr!r}")
+    print("PASS bad options")
+
+
+TESTS = {name[5:]: f for name, f in globals().items() if name.startswith("test_")}
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2 or sys.argv[1] not in TESTS:
+        print(f"usage: restart.py {{{'|'.join(TESTS)}}}", file=sys.stderr)
+        sys.exit(2)
+    TESTS[sys.argv[1]]()
