@@ -14,7 +14,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 out="$root/results/demo_$(date +%Y%m%d_%H%M%S)"
 scenario="$root/data/scenarios/ieee123_blackstart.yaml"
-live=0; pacing=""; port=8050; setup=1; domain=""; discovery=server; secure=0
+live=0; pacing=""; port=8050; setup=1; domain=""; discovery=server; secure=0; security_dir=""
 extra=()
 die() { echo "demo: $*" >&2; exit 2; }
 while [[ $# -gt 0 ]]; do
@@ -28,7 +28,8 @@ while [[ $# -gt 0 ]]; do
     # Kept here and passed on: the dashboard must join the run's DDS domain and discovery.
     --domain) [[ $# -ge 2 ]] || die "--domain needs a number"; domain="$2"; extra+=("$1" "$2"); shift 2 ;;
     --discovery) [[ $# -ge 2 ]] || die "--discovery needs server or simple"; discovery="$2"; extra+=("$1" "$2"); shift 2 ;;
-    --secure|--security-dir) secure=1; extra+=("$1"); shift ;;
+    --secure) secure=1; shift ;;
+    --security-dir) [[ $# -ge 2 ]] || die "--security-dir needs a folder"; secure=1; security_dir="$2"; shift 2 ;;
     -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
     *) extra+=("$1"); shift ;;
   esac
@@ -38,7 +39,6 @@ if [[ -n "$pacing" ]]; then
   [[ "$pacing" =~ ^[0-9]+([.][0-9]+)?$ ]] || die "--pacing '$pacing': expected seconds per step, a number >= 0 (e.g. 5)"
 fi
 [[ "$port" =~ ^[0-9]+$ && "$port" -le 65535 ]] || die "--port '$port': expected a port number in 0-65535"
-[[ $live -eq 1 && $secure -eq 1 ]] && die "--live with --secure is not supported: the dashboard joins plain runs only"
 [[ $setup -eq 1 ]] && "$root/launch_scripts/setup.sh"
 mkdir -p "$out/logs"
 out="$(cd "$out" && pwd)"
@@ -64,6 +64,16 @@ EOF
   scenario="$out/scenario.yaml"
 fi
 
+if [[ $secure -eq 1 ]]; then
+  # The security files made before the run, so that the dashboard (the read-only
+  # "observer" identity) can use them from its start; run_scenario.sh reuses them.
+  security_dir="${security_dir:-$out/security}"
+  "$root/launch_scripts/make_security.sh" "$scenario" "$security_dir" > "$out/logs/make_security.out" 2>&1 ||
+    { cat "$out/logs/make_security.out" >&2; die "make_security.sh failed"; }
+  security_dir="$(cd "$security_dir" && pwd)"
+  extra+=(--security-dir "$security_dir")
+fi
+
 dash_pid=""
 stop_dashboard() {
   [[ -n "$dash_pid" ]] && kill -TERM "$dash_pid" 2>/dev/null && wait "$dash_pid" 2>/dev/null
@@ -77,7 +87,17 @@ if [[ $live -eq 1 ]]; then
     extra+=(--domain "$domain")
   fi
   dash_env=()
-  [[ "$discovery" == server ]] && dash_env=(GEI_DISCOVERY_SERVER="127.0.0.1:$((11811 + domain))")
+  if [[ $secure -eq 1 ]]; then
+    # Secured runs discover by unicast (run_scenario.sh): the dashboard announces itself to
+    # the two hubs' ports under an RTPS participant id no process of the run takes (the
+    # houses have 2..houses+1).
+    n_houses=$("$root/build/bin/grid_sim" houses --scenario "$scenario" | wc -l)
+    (( n_houses + 2 <= 119 )) || die "--live --secure: $n_houses houses leave the dashboard no RTPS participant id (at most 117 houses)"
+    dash_env=(GEI_SECURITY_DIR="$security_dir" GEI_DDS_PARTICIPANT_ID=119
+              GEI_DDS_PEERS="127.0.0.1:$((7400 + 250 * domain + 10)),127.0.0.1:$((7400 + 250 * domain + 12))")
+  elif [[ "$discovery" == server ]]; then
+    dash_env=(GEI_DISCOVERY_SERVER="127.0.0.1:$((11811 + domain))")
+  fi
   env ${dash_env[@]+"${dash_env[@]}"} "$root/build/bin/dashboard" --scenario "$scenario" --domain "$domain" --port "$port" \
     > "$out/logs/dashboard.out" 2>&1 &
   dash_pid=$!

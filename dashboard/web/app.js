@@ -218,7 +218,7 @@ function updateFeeder(step) {
 function lineChart(id, series, limits, opts) {
   const svg = document.getElementById(id);
   svg.innerHTML = "";
-  const W = 480, H = 150, L = 58, R = 8, T = 8, B = 26;
+  const W = 480, H = 150, L = 58, R = 24, T = 8, B = 26;
   svg.setAttribute("viewBox", `0 0 ${W} ${H}`);
   const n = Math.max(layout.total_steps, 1);
   let vals = [];
@@ -367,13 +367,17 @@ function updateStatus(step, steps) {
   // Houses and energy: the latest GridEvents at or before the step shown.
   const ev = [...steps].reverse().find((s) => s.events && step && s.step <= step.step);
   const e = ev ? ev.events : null;
+  setText("houses-step", ev ? `(during step ${ev.step})` : "");
   setText("houses-served", e ? String(e.houses_served) : "–");
   setText("houses-gei", e ? String(e.gei_houses_served) : "–");
   setText("houses-passive", e ? String(e.houses_served - e.gei_houses_served) : "–");
   setText("restored-kwh", e ? fmt(e.restored_kwh, 1) : "–");
   setText("refused", e ? String(e.refused_commands) : "–");
   setText("absent", e ? String(e.absent_houses.length) : "–");
-  const p = step && step.plan;
+  // The plan: this step's once it has come, else the last one applied.
+  const withPlan = [...steps].reverse().find((s) => s.plan && step && s.step <= step.step);
+  const p = withPlan ? withPlan.plan : null;
+  setText("plan-step", withPlan ? `(plan of step ${withPlan.step})` : "");
   setText("policy", p ? p.policy + (p.fallback ? " (fallback)" : "") : "–");
   setText("solve-s", p ? (p.solve_s === null ? "not recorded" : `${fmt(p.solve_s, 2)} s`) : "–");
   setText("gap", p ? `${fmt(100 * p.gap, 2)} %` : "–");

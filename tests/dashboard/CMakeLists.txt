@@ -1,6 +1,6 @@
 # The dashboard in headless Chromium beside real DDS runs (dashboard_test.py), and its
 # bad-input handling. Chromium is required (setup.sh installs it): without it they fail.
-foreach(t live same_results replay bad_input)
+foreach(t live same_results replay secure bad_input)
   add_test(NAME dashboard_${t}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dashboard_test.py ${t}
            WORKING_DIRECTORY ${GEI_SOURCE_ROOT})

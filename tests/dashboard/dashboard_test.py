@@ -262,6 +262,48 @@ def test_replay():
     print("PASS dashboard replay")
 
 
+def test_secure():
+    """A secured run (DDS Security, unicast discovery) with the dashboard as the read-only
+    observer identity: it sees the run's steps as recorded."""
+    import json
+    sc = variant([("pacing_s: 0", "pacing_s: 1")], "secure")
+    domain = 197
+    sec = pathlib.Path(tempfile.mkdtemp(prefix="gei_dash_sec_")) / "security"
+    p = subprocess.run([str(ROOT / "launch_scripts/make_security.sh"), str(sc), str(sec)], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, timeout=120)
+    check(p.returncode == 0, f"make_security.sh failed:\n{p.stdout}")
+    env = {k: v for k, v in os.environ.items() if k != "GEI_DISCOVERY_SERVER"}
+    # As demo.sh --live --secure: announced to the hubs' ports, under an id no run process takes.
+    env.update(GEI_SECURITY_DIR=str(sec), GEI_DDS_PARTICIPANT_ID="119",
+               GEI_DDS_PEERS=f"127.0.0.1:{7400 + 250 * domain + 10},127.0.0.1:{7400 + 250 * domain + 12}")
+    dash = Dashboard("--scenario", str(sc), "--domain", str(domain), env=env)
+    try:
+        out = run(sc, domain, "--security-dir", str(sec))
+        deadline = time.time() + 10
+        while time.time() < deadline:
+            state = json.loads(dash.get("/state.json"))
+            if state["finished"] and state["current_step"] == 3:
+                break
+            time.sleep(0.2)
+        rec = recorded(out)
+        got = [s["step"] for s in state["steps"] if s["grid"]]
+        # Its authentication handshake may end after step 0's GridState has left the
+        # writer's history (2 samples kept for late joiners): from step 1 on, every step.
+        check(got in ([0, 1, 2, 3], [1, 2, 3]), f"the secured dashboard saw steps {got}, expected 0-3 or 1-3")
+        for s in (s for s in state["steps"] if s["grid"]):
+            k = s["step"]
+            energized = sorted(b["name"] for b in s["grid"]["blocks"] if b["energized"])
+            closed = sorted(w["name"] for w in s["grid"]["switches"] if w["closed"])
+            check(energized == rec[k]["energized"] and closed == rec[k]["closed"],
+                  f"step {k}: the secured dashboard has blocks {energized} and switches {closed}, "
+                  f"recorded {rec[k]['energized']} and {rec[k]['closed']}")
+            check(s["events"] is not None, f"step {k}: no GridEvents reached the observer")
+    finally:
+        rc = dash.stop()
+    check(rc == 0, f"dashboard exit code {rc} on SIGTERM")
+    print("PASS dashboard secure")
+
+
 def expect_bad(args, rc, *words, env=None):
     p = subprocess.run([str(DASHBOARD), *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                        timeout=30, env=env)
@@ -321,7 +363,8 @@ def test_bad_input():
     print("PASS dashboard bad input")
 
 
-TESTS = {"live": test_live, "same_results": test_same_results, "replay": test_replay, "bad_input": test_bad_input}
+TESTS = {"live": test_live, "same_results": test_same_results, "replay": test_replay, "secure": test_secure,
+         "bad_input": test_bad_input}
 
 if __name__ == "__main__":
     if len(sys.argv) != 2 or sys.argv[1] not in TESTS:
