@@ -297,7 +297,8 @@ def test_secure():
             check(energized == rec[k]["energized"] and closed == rec[k]["closed"],
                   f"step {k}: the secured dashboard has blocks {energized} and switches {closed}, "
                   f"recorded {rec[k]['energized']} and {rec[k]['closed']}")
-            check(s["events"] is not None, f"step {k}: no GridEvents reached the observer")
+            # GridEvents keeps 1 sample for late joiners: step 0's may be gone as well.
+            check(s["events"] is not None or k == 0, f"step {k}: no GridEvents reached the observer")
     finally:
         rc = dash.stop()
     check(rc == 0, f"dashboard exit code {rc} on SIGTERM")
