@@ -114,22 +114,31 @@ def test_node_map_and_bad_input():
 
 
 def test_cut_link():
-    """Node 2's link down for one step: its houses are missed at the barrier deadline and named."""
+    """Node 2's link down for two steps: its houses are absent for exactly those steps, then back."""
     skip_unless_namespaces()
-    sc = variant([("pacing_s: 0", "pacing_s: 1"), ("phase_deadline_s: 10", "phase_deadline_s: 3")], "cut")
-    m = multinode(sc, 3, "--cut-node", "2", "--cut-at-step", "1", "--cut-steps", "1", "--controller", "greedy")
+    # 4 s a step: a house hears the clock again within the writers' 3 s heartbeat after the
+    # link returns, inside the step in which it returns.
+    sc = variant([("end: \"10:00\"", "end: \"10:30\""), ("pacing_s: 0", "pacing_s: 4"),
+                  ("phase_deadline_s: 10", "phase_deadline_s: 3")], "cut")
+    m = multinode(sc, 3, "--cut-node", "2", "--cut-at-step", "1", "--cut-steps", "2", "--controller", "greedy")
     cut = {h for h, k in node_map(m).items() if k == 2}
     s = json.loads((m / "summary.json").read_text())
-    absent = {a["house"] for a in s["absent_houses"]}
-    check(cut and cut <= absent, f"node 2's houses {sorted(cut)} reported absent: {sorted(absent)}")
-    check(not (absent - cut), f"only node 2's houses absent: {sorted(absent)}")
+    absent = {a["house"]: a for a in s["absent_houses"]}
+    check(cut and set(absent) == cut, f"node 2's houses {sorted(cut)} and only they absent: {sorted(absent)}")
+    for h in cut:
+        a = [x for x in s["absent_houses"] if x["house"] == h]
+        check(len(a) == 1 and a[0]["since_step"] == 1 and a[0]["until_step"] == 2,
+              f"house {h} absent for exactly steps 1-2: {a}")
     log = (m / "logs/grid_sim.log").read_text()
     check(all(f"house_{h} missing at the deadline" in log for h in cut), "grid_sim names each missed house")
+    check(all(f"house {h} is back" in log for h in cut), "and each one's return")
     faults = (m / "logs/faults.log").read_text()
-    check("link down at step 1" in faults and "link up at step 2" in faults, f"faults log: {faults!r}")
+    check("link down at step 1" in faults and "link up at step 3" in faults, f"faults log: {faults!r}")
     meter = rows(m, "MeterReading.csv")
-    check(len({x["step"] for x in meter}) == 4, "the run went on for 4 steps")
-    print(f"PASS multinode cut link (houses {sorted(cut)} missed)")
+    for h in cut:
+        steps = sorted(int(x["step"]) for x in meter if x["house_id"] == str(h))
+        check(steps == [0, 3, 4, 5], f"house {h}'s readings at steps {steps}, expected 0 and 3-5")
+    print(f"PASS multinode cut link (houses {sorted(cut)} away for steps 1-2, back from step 3)")
 
 
 def test_interrupted():
