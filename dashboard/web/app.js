@@ -246,7 +246,14 @@ function lineChart(id, series, limits, opts) {
   for (let k = 0; k < n; k += every) {
     el("text", { x: X(k), y: H - 8, "text-anchor": "middle" }, svg, stepTime(k));
   }
+  // Limits at the same value (the band's edge and the nadir limit, often) share one line.
+  const merged = [];
   for (const l of limits) {
+    const same = merged.find((m) => Math.abs(m.value - l.value) < 1e-9);
+    if (same) same.label += ` · ${l.label}`;
+    else merged.push({ ...l });
+  }
+  for (const l of merged) {
     el("line", { class: "limit", x1: L, x2: W - R, y1: Y(l.value), y2: Y(l.value) }, svg);
     el("text", { x: W - R - 2, y: Y(l.value) - 3, "text-anchor": "end", fill: "#a04400" }, svg, l.label);
   }
@@ -371,7 +378,7 @@ function updateStatus(step, steps) {
   setText("houses-served", e ? String(e.houses_served) : "–");
   setText("houses-gei", e ? String(e.gei_houses_served) : "–");
   setText("houses-passive", e ? String(e.houses_served - e.gei_houses_served) : "–");
-  setText("restored-kwh", e ? fmt(e.restored_kwh, 1) : "–");
+  setText("restored-kwh", e ? fmt(e.restored_kwh, e.restored_kwh >= 100 ? 0 : 1) : "–");
   setText("refused", e ? String(e.refused_commands) : "–");
   setText("absent", e ? String(e.absent_houses.length) : "–");
   // The plan: this step's once it has come, else the last one applied.
