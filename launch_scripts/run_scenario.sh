@@ -9,12 +9,14 @@
 #   --bin DIR                 where the executables are (default build/bin)
 #   --skip-house ID           fault injection: never start this house's agent
 #   --kill-house ID --kill-after S   fault injection: kill that agent S seconds after start
-#   --kill house_ID --kill-at-step K [--kill-phase ranges|operation] [--restart-after S]
-#                             kill -9 of that house at step K (0-based) before its range
-#                             (default) or its operation; restarted S seconds later with
-#                             --resume when --restart-after is given
-#   --restart-failed [N]      a house process that dies is restarted with --resume, at most
-#                             N times (default 3); DIR/logs/restarts.log says who and when
+#   --kill WHO --kill-at-step K [--kill-phase P] [--restart-after S]
+#                             kill -9 at step K (0-based) of WHO: house_ID before its range
+#                             (P = ranges, the default) or its operation (P = operation), or
+#                             the utility before its plan (P = plan); restarted S seconds
+#                             later with --resume when --restart-after is given
+#   --restart-failed [N]      a house or utility process that dies is restarted with
+#                             --resume, at most N times (default 3); DIR/logs/restarts.log
+#                             says who and when
 #   --absent-house ID --absent-steps K-M   the reference for an absence: that house is
 #                             silent for steps K..M and back after, without a crash
 #   --utility-opt OPT         pass OPT on to utility_controller run (repeatable), e.g.
@@ -33,7 +35,7 @@ usage() { sed -n '2,30p' "$0"; }
 scenario="$1"; shift
 out=""; controller=""; domain=$(( ($$ % 200) + 20 )); discovery=server; ds_port=""
 bin="$root/build/bin"; skip_house=""; kill_house=""; kill_after=""; utility_opts=(); secure=0; security_dir=""
-kill_who=""; kill_step=""; kill_phase=ranges; restart_after=""; restart_max=0; absent_house=""; absent_steps=""
+kill_who=""; kill_step=""; kill_phase=""; restart_after=""; restart_max=0; absent_house=""; absent_steps=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) out="$2"; shift 2 ;;
@@ -64,10 +66,16 @@ done
 [[ "$discovery" == server || "$discovery" == simple ]] || { echo "run_scenario.sh: --discovery expects server or simple, got '$discovery'" >&2; exit 2; }
 bad() { echo "run_scenario.sh: $1" >&2; exit 2; }
 if [[ -n "$kill_who" ]]; then
-  [[ "$kill_who" =~ ^house_[0-9]+$ ]] ||
-    bad "--kill expects house_<id> (a house agent; the utility, grid_sim and the discovery server have no restart yet), got '$kill_who'"
+  [[ "$kill_who" =~ ^house_[0-9]+$ || "$kill_who" == utility ]] ||
+    bad "--kill expects house_<id> or utility (grid_sim and the discovery server have no restart yet), got '$kill_who'"
   [[ "$kill_step" =~ ^[0-9]+$ ]] || bad "--kill needs --kill-at-step K with K a step number (0-based), got '$kill_step'"
-  [[ "$kill_phase" == ranges || "$kill_phase" == operation ]] || bad "--kill-phase expects ranges or operation, got '$kill_phase'"
+  if [[ "$kill_who" == utility ]]; then
+    kill_phase="${kill_phase:-plan}"
+    [[ "$kill_phase" == plan ]] || bad "--kill-phase for the utility expects plan, got '$kill_phase'"
+  else
+    kill_phase="${kill_phase:-ranges}"
+    [[ "$kill_phase" == ranges || "$kill_phase" == operation ]] || bad "--kill-phase for a house expects ranges or operation, got '$kill_phase'"
+  fi
 fi
 [[ -z "$restart_after" || "$restart_after" =~ ^[0-9]+([.][0-9]+)?$ ]] || bad "--restart-after expects seconds, got '$restart_after'"
 [[ -z "$restart_after" || -n "$kill_who" ]] || bad "--restart-after goes with --kill"
@@ -147,7 +155,9 @@ restart() {  # old pid, why
 common=(--scenario "$scenario" --domain "$domain" --out "$out")
 start grid_sim "$bin/grid_sim" run "${common[@]}"
 gs_pid=${pids[0]}
-start utility "$bin/utility_controller" run "${common[@]}" ${controller:+--controller "$controller"} "${utility_opts[@]}"
+fault=()
+[[ "$kill_who" == utility ]] && fault=(--crash-at "$kill_step:$kill_phase")
+start utility "$bin/utility_controller" run "${common[@]}" ${controller:+--controller "$controller"} "${utility_opts[@]}" "${fault[@]}"
 n=0
 for h in $houses; do
   [[ "$h" == "$skip_house" ]] && { echo "fault injection: house $h not started" > "$out/logs/house_$h.out"; continue; }
@@ -172,7 +182,7 @@ if [[ -n "$restart_after" || $restart_max -gt 0 ]]; then
     for p in "${pids[@]}"; do
       [[ -z "$p" || "$p" == "$gs_pid" ]] && continue
       name="${pid_name[$p]}"
-      [[ "$name" == house_* ]] || continue
+      [[ "$name" == house_* || "$name" == utility ]] || continue
       kill -0 "$p" 2>/dev/null && continue
       wait "$p" 2>/dev/null; prc=$?
       [[ $prc -eq 0 ]] && { drop_pid "$p"; continue; }

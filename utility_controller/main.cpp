@@ -32,10 +32,25 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 3600.0));
   run->add_option("--mpc-gap", mpc_options.rel_gap, "CBC relative gap")->check(CLI::Range(0.0, 1.0));
   run->add_flag("--snapshots", write_snapshots, "write each step's MILP input to OUT/snapshots/ (for `plan`)");
+  gei::controller::ControllerFaults faults;
+  std::string crash_at;
+  run->add_option("--crash-at", crash_at, "K:plan: kill -9 itself at step K before planning (fault injection)");
+  bool resume = false;  // a restart goes on from OUT/utility.state whenever it is there
+  run->add_flag("--resume", resume, "a restart: go on from OUT/utility.state (also without this flag when the file is there)");
   int plan_exit_code = gei::kExitOk;
   gei::milp::addPlanCommand(app, plan_exit_code);
   try {
     app.parse(argc, argv);
+    if (!crash_at.empty()) {
+      size_t used = 0;
+      try {
+        faults.crash_step = std::stoi(crash_at, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || crash_at.substr(used) != ":plan" || faults.crash_step < 0)
+        throw CLI::ValidationError("--crash-at", "'" + crash_at + "': expected K:plan with K >= 0");
+    }
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? gei::kExitOk : gei::kExitBadInput;
   }
@@ -72,7 +87,12 @@ int main(int argc, char** argv) {
       policy = [&scenario](const gei::state::GridSnapshot& g, const std::map<int, gei::state::FlexRange>& r,
                            const gei::controller::PvForecast& pv) { return gei::greedy::planGreedy(scenario, g, r, pv); };
     }
-    gei::controller::ControllerApp app_(node, scenario, controller, policy, pv_forecast, log);
+    gei::controller::PolicyState state;
+    if (mpc) {
+      state.save = [&mpc](gei::io::CheckpointWriter& w) { mpc->saveCheckpoint(w); };
+      state.restore = [&mpc](const gei::io::CheckpointReader& r) { mpc->restoreCheckpoint(r); };
+    }
+    gei::controller::ControllerApp app_(node, scenario, controller, policy, pv_forecast, log, state, faults);
     return app_.run(stop);
   });
 }

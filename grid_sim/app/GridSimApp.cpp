@@ -147,9 +147,14 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
         // absent one: it is present again from the next step.
         if (d.step() < 0) {
           log_->warn("step {}: {} started again: {}", current_step, d.participant(), d.note());
-          summary.restarted(id, current_step, d.note());
+          summary.restarted(d.participant(), current_step, d.note());
         }
         returning.insert(id);
+      } else if (d.participant() == kUtility && d.phase() == 0 && d.step() < 0 && started) {
+        // A restarted utility: its plans are awaited again from the next phase 3.
+        log_->warn("step {}: the utility started again: {}", current_step, d.note());
+        summary.restarted(kUtility, current_step, d.note());
+        utility_alive = true;
       }
       if (d.step() < current_step) continue;
       // A "back" is a signal, not a result: when it lands in the step depends on timing.

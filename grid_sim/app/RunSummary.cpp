@@ -44,8 +44,8 @@ void RunSummary::back(int house_id, int step) {
   if (const auto a = openAbsence(absences_, house_id); a != absences_.end()) a->until = step - 1;
 }
 
-void RunSummary::restarted(int house_id, int step, const std::string& note) {
-  restarts_.push_back({{"who", "house_" + std::to_string(house_id)}, {"step", step}, {"said", note}});
+void RunSummary::restarted(const std::string& who, int step, const std::string& note) {
+  restarts_.push_back({{"who", who}, {"step", step}, {"said", note}});
 }
 
 void RunSummary::write(const std::string& path, double wall_s) const {
@@ -81,7 +81,7 @@ void RunSummary::write(const std::string& path, double wall_s) const {
                       {"energized_steps", a.energized_steps},
                       {"unserved_kwh_estimate", std::round(a.unserved_kwh_estimate * 1000.0) / 1000.0}});
   j["absent_houses"] = absent;
-  j["house_restarts"] = restarts_;
+  j["restarts"] = restarts_;
   j["refused_commands"] = refused_;
   for (const auto& [key, value] : extra_.items()) j[key] = value;
   j["wall_s"] = std::round(wall_s * 100.0) / 100.0;

@@ -23,8 +23,8 @@ class RunSummary {
   void absentStep(int house_id, bool energized, double estimate_kwh);
   // The house is back from `step`: its open interval ends at step - 1.
   void back(int house_id, int step);
-  // A house process that said "ready" after the start: restarted, with what it said.
-  void restarted(int house_id, int step, const std::string& note);
+  // A process that said "ready" after the start: restarted, with what it said.
+  void restarted(const std::string& who, int step, const std::string& note);
   void refused(int count) { refused_ += count; }
   // Everything else (later issues add fields); written as given.
   nlohmann::json& extra() { return extra_; }

@@ -28,7 +28,7 @@ def same_apart_from_restarts(a, b):
     """The two runs' CSVs and summaries are equal apart from wall-clock fields and restart records."""
     for r in (a, b):
         s = summary(r)
-        s.pop("house_restarts", None)
+        s.pop("restarts", None)
         (r / "summary.json").write_text(json.dumps(s, indent=2))
     return check_same_results(a, b)
 
@@ -54,7 +54,7 @@ def check_rows_unique(r):
 
 
 def restarts(r):
-    return summary(r)["house_restarts"]
+    return summary(r)["restarts"]
 
 
 def test_absent_reference():
@@ -174,11 +174,39 @@ def test_restart_failed():
     print(f"PASS restart failed (absences {a})")
 
 
+def utility_restart(controller, domains):
+    sc = variant(PACED, f"utility_{controller}")
+    clean = run(sc, domains[0], "--controller", controller)
+    r = run(sc, domains[1], "--controller", controller, "--kill", "utility", "--kill-at-step", "2", "--restart-after", "1")
+    rs = restarts(r)
+    check(len(rs) == 1 and rs[0]["who"] == "utility" and "checkpoint after step 1" in rs[0]["said"],
+          f"one restart of the utility, from its checkpoint after step 1: {rs}")
+    log = (r / "logs/utility.log").read_text()
+    check("resumed from" in log and "after step 1" in log, "the utility's log says it resumed")
+    check_rows_unique(r)
+    plans = sorted(int(p["step"]) for p in rows(r, "ControlPlan.csv"))
+    check(len(set(plans)) == 6, f"a plan for every step: {plans}")
+    files = same_apart_from_restarts(clean, r)
+    return files
+
+
+def test_utility_restart_greedy():
+    """The utility killed before its plan at step 2 and restarted: the fault-free run's files."""
+    files = utility_restart("greedy", (162, 163))
+    print(f"PASS utility restart, greedy ({len(files)} CSV files as without the crash)")
+
+
+def test_utility_restart_mpc():
+    """The same with the MPC: its previous plan comes back from the checkpoint, so do its plans."""
+    files = utility_restart("mpc", (164, 165))
+    print(f"PASS utility restart, mpc ({len(files)} CSV files as without the crash)")
+
+
 def test_bad_options():
     """Fault options with bad values are refused with exit 2 and a message naming them."""
-    cases = [(["--kill", "utility", "--kill-at-step", "1"], "--kill expects house_<id>"),
+    cases = [(["--kill", "grid_sim", "--kill-at-step", "1"], "--kill expects house_<id> or utility"),
              (["--kill", "house_59"], "--kill-at-step"),
-             (["--kill", "house_59", "--kill-at-step", "1", "--kill-phase", "plan"], "--kill-phase expects"),
+             (["--kill", "house_59", "--kill-at-step", "1", "--kill-phase", "plan"], "--kill-phase for a house expects"),
              (["--restart-after", "3"], "--restart-after goes with --kill"),
              (["--absent-house", "59", "--absent-steps", "3"], "--absent-steps K-M")]
     for extra, words in cases:

@@ -2,8 +2,12 @@
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
+#include <filesystem>
+#include <optional>
 #include <set>
 
+#include "common/core/Error.h"
 #include "common/core/ExitCode.h"
 #include "common/dds/ClockPartitions.h"
 #include "common/dds/Endpoints.h"
@@ -66,9 +70,10 @@ state::GridSnapshot toSnapshot(const scenario::Scenario& s, const GridState& g) 
 
 ControllerApp::ControllerApp(const runtime::NodeOptions& options, scenario::Scenario scenario,
                              std::string policy_name, Policy policy, PvForecaster pv_forecast,
-                             std::shared_ptr<spdlog::logger> log)
+                             std::shared_ptr<spdlog::logger> log, PolicyState policy_state, ControllerFaults faults)
     : options_(options), scenario_(std::move(scenario)), policy_name_(std::move(policy_name)),
-      policy_(std::move(policy)), pv_forecast_(std::move(pv_forecast)), log_(std::move(log)) {}
+      policy_(std::move(policy)), pv_forecast_(std::move(pv_forecast)), log_(std::move(log)),
+      policy_state_(std::move(policy_state)), faults_(faults) {}
 
 int ControllerApp::run(const std::atomic<bool>& stop) {
   const std::string me = "utility";
@@ -85,13 +90,33 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
   dds::Writer<ControlPlanPubSubType> plan_out(participant, "ControlPlan");
   dds::HouseWriter<DispatchSignalPubSubType> dispatch_out(participant, "DispatchSignal", scenario_.houseIds());
   dds::StepDoneWriter done_out(participant, me);
-  done_out.write(-1, 0, true, policy_name_);
+
+  // The checkpoint after each plan: the step and the policy's state. A restart goes on
+  // from it when the run (grid_sim's run id) is the one that wrote it.
+  const std::string state_path = options_.out_dir.empty() ? "" : options_.out_dir + "/utility.state";
+  std::optional<io::CheckpointReader> found;
+  std::string start_note;
+  if (!state_path.empty() && std::filesystem::exists(state_path)) {
+    try {
+      found = io::CheckpointReader::load(state_path);
+      start_note = "; checkpoint after step " + std::to_string(found->integer("utility.step"));
+    } catch (const InputError& e) {
+      found.reset();
+      log_->error("{}; starting without it", e.what());
+      start_note = "; checkpoint unreadable: starting new";
+    }
+  }
+  done_out.write(-1, 0, true, policy_name_ + start_note);
 
   std::map<int, GridState> grid_by_step;
   std::map<int, std::map<int, state::FlexRange>> ranges_by_step;
   std::optional<SimClock> clock;
   int planned = -1;
   bool clock_seen = false;
+  std::uint64_t run_id = 0;
+  std::optional<ControlPlan> last_plan;  // the last plan sent, with its dispatches
+  std::vector<DispatchSignal> last_dispatch;
+  steady_clock::time_point last_sent{};
   const auto started = steady_clock::now();
   // When phase 3 of the pending step began (meaningful while planning_started).
   bool planning_started = false;
@@ -120,7 +145,21 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       }
       continue;
     }
-    if (!clock_seen) clock_seen = true;
+    if (!clock_seen) {
+      clock_seen = true;
+      run_id = clock->run_id();
+      if (found) {
+        try {
+          if (found->text("utility.run_id") != std::to_string(run_id))
+            throw InputError(state_path + " belongs to another run (run id " + found->text("utility.run_id") + ")");
+          policy_state_.restore(*found);
+          planned = static_cast<int>(found->integer("utility.step"));
+          log_->info("resumed from {} after step {}", state_path, planned);
+        } catch (const InputError& e) {
+          log_->warn("{}; starting new", e.what());
+        }
+      }
+    }
     if (clock->phase() == 0) {
       if (const int n = range_in.reader().foreignSamples(); n > 0)
         log_->warn("{} ranges came on one house's topic under another house's id and were dropped", n);
@@ -132,7 +171,20 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       return kExitRuntimeError;
     }
     const int k = clock->step();
+    // A plan grid_sim has not taken yet (the clock is still at its phase 3) is sent again:
+    // it refuses a restarted utility's samples until the dead one's lease has run out.
+    if (clock->phase() == 3 && planned == k && last_plan && steady_clock::now() - last_sent > seconds(2)) {
+      log_->info("step {}: the plan is not taken yet; sending it again", k);
+      plan_out.write(*last_plan);
+      for (const auto& d : last_dispatch) dispatch_out.write(d);
+      last_sent = steady_clock::now();
+    }
     if (clock->phase() != 3 || planned >= k) continue;
+    if (k == faults_.crash_step) {
+      log_->warn("step {}: --crash-at: killing itself before planning", k);
+      log_->flush();
+      std::raise(SIGKILL);
+    }
     if (!planning_started) {
       planning_started = true;
       phase3_since = steady_clock::now();
@@ -196,6 +248,9 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
     out.objective(plan.objective);
     out.repairs(plan.repairs);
     const bool ok = plan_out.write(out);
+    last_plan = out;
+    last_dispatch.clear();
+    last_sent = steady_clock::now();
     for (const auto& h : scenario_.houses) {
       DispatchSignal d;
       d.house_id(h.id);
@@ -205,6 +260,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       d.served(served && it != plan.dispatch_kw.end());
       d.p_ref_kw(d.served() ? it->second : std::vector<double>(scenario_.horizon, 0.0));
       dispatch_out.write(d);
+      last_dispatch.push_back(d);
     }
     log_->info("step {} {}: {} switch commands, {} houses served, solve {:.3f} s, inputs after {:.0f} ms, "
                "published after {:.0f} ms{}",
@@ -213,6 +269,17 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
                plan.fallback ? " (FALLBACK plan)" : "");
     done_out.write(k, 3, ok, plan.fallback ? "fallback plan" : "");
     planned = k;
+    if (!state_path.empty()) {
+      io::CheckpointWriter w;
+      w.put("utility.run_id", std::to_string(run_id));
+      w.put("utility.step", k);
+      policy_state_.save(w);
+      try {
+        w.save(state_path);
+      } catch (const InputError& e) {
+        log_->error("step {}: the checkpoint was not saved ({})", k, e.what());
+      }
+    }
     planning_started = false;
     grid_by_step.erase(grid_by_step.begin(), grid_by_step.upper_bound(k));
     ranges_by_step.erase(ranges_by_step.begin(), ranges_by_step.upper_bound(k));

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 
+#include "common/io/Checkpoint.h"
 #include "common/runtime/Node.h"
 #include "common/scenario/Scenario.h"
 #include "common/state/GridSnapshot.h"
@@ -22,10 +23,23 @@ using Policy = std::function<state::PlanDecision(const state::GridSnapshot&,
 // The utility's own forecast of its PVs for intervals 1..N from time t.
 using PvForecaster = std::function<PvForecast(SimSeconds t)>;
 
+// What a policy carries from one step to the next, for the utility's checkpoint (the
+// greedy baseline carries nothing).
+struct PolicyState {
+  std::function<void(io::CheckpointWriter&)> save = [](io::CheckpointWriter&) {};
+  std::function<void(const io::CheckpointReader&)> restore = [](const io::CheckpointReader&) {};
+};
+
+// kill -9 of itself at step crash_step before planning (fault injection; -1: never).
+struct ControllerFaults {
+  int crash_step = -1;
+};
+
 class ControllerApp {
  public:
   ControllerApp(const runtime::NodeOptions& options, scenario::Scenario scenario, std::string policy_name,
-                Policy policy, PvForecaster pv_forecast, std::shared_ptr<spdlog::logger> log);
+                Policy policy, PvForecaster pv_forecast, std::shared_ptr<spdlog::logger> log,
+                PolicyState policy_state = {}, ControllerFaults faults = {});
   int run(const std::atomic<bool>& stop);
 
  private:
@@ -35,6 +49,8 @@ class ControllerApp {
   Policy policy_;
   PvForecaster pv_forecast_;
   std::shared_ptr<spdlog::logger> log_;
+  PolicyState policy_state_;
+  ControllerFaults faults_;
 };
 
 // Empty when the range is usable: the horizon's length, finite values, lower <= upper

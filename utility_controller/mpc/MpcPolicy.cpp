@@ -241,4 +241,24 @@ state::PlanDecision MpcPolicy::plan(const state::GridSnapshot& grid, const std::
   return d;
 }
 
+void MpcPolicy::saveCheckpoint(io::CheckpointWriter& w) const {
+  w.put("mpc.has_previous", previous_.has_value());
+  // One line of JSON (dump() escapes line breaks); doubles round-trip exactly.
+  if (previous_) w.put("mpc.previous_plan", milp::planToJson(*previous_).dump());
+}
+
+void MpcPolicy::restoreCheckpoint(const io::CheckpointReader& r) {
+  if (!r.flag("mpc.has_previous")) {
+    previous_.reset();
+    return;
+  }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(r.text("mpc.previous_plan"));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(r.origin() + ": mpc.previous_plan is not JSON: " + e.what());
+  }
+  previous_ = milp::planFromJson(j, r.origin() + ": mpc.previous_plan");
+}
+
 }  // namespace gei::mpc

@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "common/io/Checkpoint.h"
 #include "common/scenario/Scenario.h"
 #include "common/state/GridSnapshot.h"
 #include "utility_controller/milp/BlackStartInput.h"
@@ -45,6 +46,10 @@ class MpcPolicy {
   milp::BlackStartInput buildInput(const state::GridSnapshot& grid, const std::map<int, state::FlexRange>& ranges,
                                    const std::vector<std::vector<double>>& pv_forecast_kw) const;
   const std::vector<MpcStepStats>& stats() const { return stats_; }
+  // The full-horizon previous plan (its warm start and the shift grid_sim keeps), so that a
+  // restarted utility plans as the one before it would have.
+  void saveCheckpoint(io::CheckpointWriter& w) const;
+  void restoreCheckpoint(const io::CheckpointReader& r);
 
  private:
   static constexpr int kMaxRepairs = 6;

@@ -77,3 +77,22 @@ TEST(dds_WriterGate, OneUtilityAtATimeAndARestartedOneIsTaken) {
     return count("second") >= 1;
   }));
 }
+
+// Without DDS: a restarted utility refused while the dead one's lease runs out is not a
+// second utility once it is taken; one never taken is.
+TEST(dds_WriterGate, RefusalsOfALaterAdmittedParticipantAreNotCounted) {
+  gei::dds::SingleParticipantGate gate;
+  gei::dds::WriterGate::Prefix first, restarted, intruder;
+  first.value[0] = 1;
+  restarted.value[0] = 2;
+  intruder.value[0] = 3;
+  EXPECT_TRUE(gate.admit(first));
+  EXPECT_FALSE(gate.admit(restarted));
+  EXPECT_FALSE(gate.admit(restarted));
+  EXPECT_FALSE(gate.admit(intruder));
+  EXPECT_EQ(gate.refused(), 3);
+  gate.unmatched(first);
+  EXPECT_TRUE(gate.admit(restarted));
+  EXPECT_FALSE(gate.admit(intruder));
+  EXPECT_EQ(gate.refused(), 2) << "only the intruder's two";
+}
