@@ -173,8 +173,13 @@ def test_live():
             check(proc.returncode == 0, f"run_scenario exit code {proc.returncode}")
             final = b.wait_for(f"(() => {{ const p = {PAGE}; return p.step === 3 && p.phase === 0 ? p : null; }})()", 10)
             check(final is not None, f"after the run the page shows {b.eval(PAGE)}, expected step 3, run finished")
+            # Nothing changes any more: a page opened now shows the run only if the server
+            # sends the state on connecting.
+            open_page(b, dash.url)
+            after = b.wait_for(f"(() => {{ const p = {PAGE}; return p.step === 3 ? p : null; }})()", 5, 0.05)
+            check(after is not None, f"a page opened after the run shows {b.eval(PAGE)}, expected step 3 at once")
         rec = recorded(out)
-        for p in samples + [final, reloaded[2]] if reloaded else samples + [final]:
+        for p in samples + [final, after] + ([reloaded[2]] if reloaded else []):
             check_page_matches(p, rec, "live page")
         shown = [p["step"] for p in samples]
         check(len(shown) >= 3 and shown == sorted(shown), f"the page showed steps {shown}; expected >= 3 steps in order")

@@ -25,10 +25,13 @@ def summary(r):
 
 
 def same_apart_from_restarts(a, b):
-    """The two runs' CSVs and summaries are equal apart from wall-clock fields and restart records."""
+    """The two runs' CSVs and summaries are equal apart from wall-clock fields (the MPC's solve
+    times among them) and the restart records."""
     for r in (a, b):
         s = summary(r)
         s.pop("restarts", None)
+        for key in ("median_s", "max_s"):  # the MPC's solve times: wall clock
+            s.get("mpc", {}).pop(key, None)
         (r / "summary.json").write_text(json.dumps(s, indent=2))
     return check_same_results(a, b)
 
