@@ -10,6 +10,8 @@
 #                visitor to follow each step
 #   --port P     the dashboard's port on 127.0.0.1 (default 8050; 0: any free one)
 #   --no-setup   skip setup.sh (the build is already there)
+#   --secure     DDS Security (run_scenario.sh --secure); the dashboard is then the
+#                read-only "observer" identity
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 out="$root/results/demo_$(date +%Y%m%d_%H%M%S)"
@@ -30,7 +32,7 @@ while [[ $# -gt 0 ]]; do
     --discovery) [[ $# -ge 2 ]] || die "--discovery needs server or simple"; discovery="$2"; extra+=("$1" "$2"); shift 2 ;;
     --secure) secure=1; shift ;;
     --security-dir) [[ $# -ge 2 ]] || die "--security-dir needs a folder"; secure=1; security_dir="$2"; shift 2 ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *) extra+=("$1"); shift ;;
   esac
 done
