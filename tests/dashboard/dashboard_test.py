@@ -38,6 +38,9 @@ PAGE = """(() => {
     houses_gei: document.getElementById('houses-gei').textContent,
     restored: document.getElementById('restored-kwh').textContent,
     events: [...document.querySelectorAll('#events li')].map((e) => [Number(e.dataset.step), e.textContent]),
+    event_kinds: [...document.querySelectorAll('#events li')].map((e) => e.dataset.kind),
+    absent: document.getElementById('absent').textContent,
+    refused: document.getElementById('refused').textContent,
     mode: document.getElementById('mode').textContent,
     phase: Number(document.getElementById('phase').dataset.phase),
     slider: document.getElementById('replay-bar').hidden ? null :
@@ -238,11 +241,13 @@ def test_same_results():
 
 
 def test_replay():
-    """A finished run served from its folder: the page opens at the last step, and the
-    slider shows each step as the recorder wrote it."""
-    out = run(FIVE, 194)
+    """A finished run (house 90 never started) served from its folder: the page opens at
+    the last step, and the slider shows each step as the recorder wrote it, the absent
+    house among the events."""
+    sc = variant([("startup_deadline_s: 15", "startup_deadline_s: 4")], "replay")
+    out = run(sc, 194, "--skip-house", "90")
     rec = recorded(out)
-    dash = Dashboard("--replay", str(out), "--scenario", str(FIVE))
+    dash = Dashboard("--replay", str(out), "--scenario", str(sc))
     try:
         with Browser() as b:
             open_page(b, dash.url)
@@ -259,8 +264,18 @@ def test_replay():
                 check_page_matches(page, rec, f"replay slider at {k}")
                 later = [s for s, _ in page["events"] if s > k]
                 check(not later, f"slider at {k}: events of later steps {later} listed")
-            check(any("S7" in t and "islands merged" in t for _, t in page["events"]),
-                  f"step 3 events lack the merge of the islands: {page['events']}")
+            ev = rows(out, "GridEvents.csv")
+            merged = [e["step"] for e in ev if "islands merged" in e["events"]]
+            check(all(any(str(s) == m and "islands merged" in t for s, t in page["events"]) for m in merged),
+                  f"the merge of the islands at step(s) {merged} is not listed: {page['events']}")
+            absent = [(s, t) for (s, t), kind in zip(page["events"], page["event_kinds"]) if kind == "absent"]
+            check(any(s == 0 and "house 90 absent" in t for s, t in absent), f"no 'house 90 absent' event: {page['events']}")
+            check(merged, "GridEvents.csv has no merge of the islands: the scenario changed?")
+            refused = [t for (_, t), kind in zip(page["events"], page["event_kinds"]) if kind == "refused"]
+            check(len(refused) == int(ev[-1]["refused_commands"]),
+                  f"{len(refused)} refused commands listed, GridEvents.csv counts {ev[-1]['refused_commands']}")
+            check(page["absent"] == "1" and page["refused"] == ev[-1]["refused_commands"],
+                  f"absent / refused shown {page['absent']} / {page['refused']}, expected 1 / {ev[-1]['refused_commands']}")
     finally:
         rc = dash.stop()
     check(rc == 0, f"dashboard exit code {rc} on SIGTERM")
