@@ -14,7 +14,7 @@ namespace {
 constexpr int kMaxStreams = 8;
 constexpr int kHttpThreads = kMaxStreams + 4;
 // A stream says something at least this often, so that a closed viewer is noticed.
-constexpr std::chrono::seconds kKeepAlive{5};
+constexpr std::chrono::seconds kKeepAlive{2};
 
 std::string sseEvent(const nlohmann::json& state) { return "event: state\ndata: " + state.dump() + "\n\n"; }
 }  // namespace
@@ -71,17 +71,19 @@ HttpServer::HttpServer(DashboardModel& model) : impl_(std::make_unique<Impl>(mod
           // A viewer gets the whole state at once when it connects, then the newest after
           // each change (states in between are skipped when it is slower than the run).
           std::string chunk;
+          bool send_state = true;
           if (*first) {
             *first = false;
-            chunk = "retry: 1000\n\n";
+            chunk = "retry: 1000\n\n";  // the browser reconnects after 1 s if cut
           } else if (impl->model.waitNewer(*sent, kKeepAlive) <= *sent) {
             chunk = ": keep-alive\n\n";
+            send_state = false;
           }
           if (impl->model.closed()) {
             sink.done();
             return true;
           }
-          if (chunk.empty() || chunk[0] == 'r') {
+          if (send_state) {
             const auto state = impl->model.state();
             *sent = state["version"].get<std::uint64_t>();
             chunk += sseEvent(state);

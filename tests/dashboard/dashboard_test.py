@@ -378,6 +378,29 @@ def test_bad_input():
             fail("an unknown file was served")
         except urllib.error.HTTPError as e:
             check(e.code == 404, f"an unknown file: HTTP {e.code}, expected 404")
+        # At most 8 viewers' streams; a ninth is told so, and a viewer gone frees its place.
+        viewers = []
+        for _ in range(8):
+            v = socket.create_connection(("127.0.0.1", dash.port), timeout=5)
+            v.sendall(b"GET /events HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")
+            check(v.recv(4096).startswith(b"HTTP/1.1 200"), "a viewer's stream was refused")
+            viewers.append(v)
+        try:
+            dash.get("/events")
+            fail("a ninth viewer's stream was accepted")
+        except urllib.error.HTTPError as e:
+            check(e.code == 503 and b"too many viewers" in e.read(), f"a ninth viewer: HTTP {e.code}, expected 503")
+        check('"current_step"' in dash.get("/state.json"), "eight viewers' streams starve the state")
+        for v in viewers:
+            v.close()
+        deadline, again = time.time() + 10, None
+        while time.time() < deadline and again is None:
+            try:
+                with urllib.request.urlopen(dash.url + "events", timeout=5) as r:
+                    again = r.status
+            except urllib.error.HTTPError:
+                time.sleep(0.5)
+        check(again == 200, "the streams of viewers gone were not freed within 10 s")
     finally:
         rc = dash.stop()
     check(rc == 0, f"dashboard exit code {rc} on SIGTERM")
