@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "common/core/Error.h"
+#include "common/core/CommandLine.h"
 #include "common/core/ExitCode.h"
 #include "common/runtime/Node.h"
 #include "common/scenario/ScenarioLoader.h"
@@ -65,8 +66,7 @@ int main(int argc, char** argv) {
         throw CLI::ValidationError("--crash-at", "'" + crash_at + "': expected K:ranges or K:operation with K >= 0");
     }
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? gei::kExitOk : gei::kExitBadInput;
+    return gei::commandLineExitCode(app, e);
   }
   if (!run->parsed()) return flex_exit_code;
   // What a house writes (its log, its private log) is its owner's only: files 0600,

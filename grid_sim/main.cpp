@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "common/core/Error.h"
+#include "common/core/CommandLine.h"
 #include "common/core/ExitCode.h"
 #include "common/runtime/Node.h"
 #include "common/scenario/ScenarioLoader.h"
@@ -29,7 +30,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? gei::kExitOk : gei::kExitBadInput;
+    return gei::commandLineExitCode(app, e);
   }
   if (!run->parsed() && !houses->parsed()) return powerflow_exit_code;
   if (houses->parsed()) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "common/core/Error.h"
+#include "common/core/CommandLine.h"
 #include "common/core/ExitCode.h"
 #include "common/runtime/Node.h"
 #include "common/scenario/ScenarioLoader.h"
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
         throw CLI::ValidationError("--crash-at", "'" + crash_at + "': expected K:plan with K >= 0");
     }
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? gei::kExitOk : gei::kExitBadInput;
+    return gei::commandLineExitCode(app, e);
   }
   if (!run->parsed()) return plan_exit_code;
   const auto& stop = gei::runtime::installStopHandler();

@@ -5,12 +5,15 @@
 #include <cstdio>
 #include <vector>
 
+#include "common/core/CommandLine.h"
 #include "common/dynamics/IslandSimulator.h"
 #include "common/dynamics/VsgStepResponse.h"
 
 using namespace gei::dynamics;
 
-int main() {
+int main(int argc, char** argv) {
+  CLI::App app{"frequency-simulation benchmark: cost per 15-minute interval and error against the closed form"};
+  if (int rc = 0; !gei::parseCommandLine(app, argc, argv, rc)) return rc;
   std::printf("%-6s %-8s %12s %14s %14s\n", "gfms", "dt_s", "ms/interval", "nadir_err_Hz",
               "rocof_err_Hz/s");
   for (int n_gfm : {1, 2}) {

@@ -1,16 +1,18 @@
 // Per-house solve time of the GEI house model: each step solves the upper bound, the
 // lower bound and the tracking operation (dispatch = midpoint of the range, so all three
 // problems run every step). 85 houses (the IEEE 123 load buses), 16 steps 09:00-12:45.
-// Usage: bench_house [DATA_DIR] [N_HOUSES]
+// Usage: bench_house [DATA_DIR] [N_HOUSES]   (see --help)
 // Prints wall and CPU time per house per step (median, 95th percentile, max), the Ipopt
 // iterations and the fallbacks. Figures only; nothing is asserted.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <ctime>
+#include <string>
 #include <vector>
 
+#include "common/core/CommandLine.h"
+#include "common/core/Error.h"
 #include "gei_agent/house/GeiHouse.h"
 
 using namespace gei::house;
@@ -29,18 +31,25 @@ double pct(std::vector<double> v, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string data = argc > 1 ? argv[1] : "data";
-  // Optional second argument: only the first N houses (quick comparisons of solver options).
-  const int max_houses = argc > 2 ? std::atoi(argv[2]) : 1000;
-  if (max_houses <= 0) {
-    std::fprintf(stderr, "bench_house: the house count '%s' is not a positive integer\n", argv[2]);
-    return 2;
+  CLI::App app{"GEI house model benchmark: CPU and wall time per house per step (range and operation)"};
+  std::string data = "data";
+  int max_houses = 1000;
+  app.add_option("data_dir", data, "the data folder with weather/ and profiles/ (default: data)")
+      ->check(CLI::ExistingDirectory);
+  // Only the first N houses: quick comparisons of solver options.
+  app.add_option("n_houses", max_houses, "only the first N of the 85 houses")->check(CLI::Range(1, 1000));
+  if (int rc = 0; !gei::parseCommandLine(app, argc, argv, rc)) return rc;
+  DayProfiles day;
+  try {
+    day = loadDayProfiles(data);
+  } catch (const gei::InputError& e) {
+    std::fprintf(stderr, "bench_house: %s\n", e.what());
+    return gei::kExitBadInput;
   }
   const int buses[] = {1,  2,  4,  5,  6,  7,  9,  10, 11, 12, 16, 17,  19,  20,  22,  24,  28,  29, 30, 31, 32, 33,
                        34, 35, 37, 38, 39, 41, 42, 43, 45, 46, 47, 48,  49,  50,  51,  52,  53,  55, 56, 58, 59, 60,
                        62, 63, 64, 65, 66, 68, 69, 70, 71, 73, 74, 75,  76,  77,  79,  80,  82,  83, 84, 85, 86, 87,
                        88, 90, 92, 94, 95, 96, 98, 99, 100, 102, 103, 104, 106, 107, 109, 111, 112, 113, 114};
-  const DayProfiles day = loadDayProfiles(data);
   std::vector<double> wall_ms, cpu_ms, range_cpu_ms, op_cpu_ms, iters;
   int range_fallbacks = 0, op_fallbacks = 0, n_houses = 0;
   for (int id : buses) {

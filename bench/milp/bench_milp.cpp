@@ -6,9 +6,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "bench/milp/SyntheticFeeder.h"
+#include "common/core/CommandLine.h"
 #include "common/core/SimTime.h"
 #include "utility_controller/milp/BlackStartModel.h"
 #include "utility_controller/milp/BlackStartPlanner.h"
@@ -85,7 +84,7 @@ int main(int argc, char** argv) {
   app.add_flag("--cold", cold, "no MIP start from the previous plan");
   app.add_option("--seed", seed, "instance seed");
   app.add_option("--gei", penetrations, "GEI fractions to run");
-  CLI11_PARSE(app, argc, argv);
+  if (int rc = 0; !gei::parseCommandLine(app, argc, argv, rc)) return rc;
   for (double g : penetrations) run(g, steps, time_limit_s, !cold, seed);
   return 0;
 }

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "common/core/CommandLine.h"
 #include "common/feeder/DssParser.h"
 #include "common/feeder/TapTable.h"
 #include "grid_sim/powerflow/PowerFlowNetwork.h"
@@ -28,7 +29,9 @@ double medianMs(int n, F&& f) {
 }
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  CLI::App app{"power-flow benchmark on the IEEE 123 feeder: median solve times (run from the repository root)"};
+  if (int rc = 0; !gei::parseCommandLine(app, argc, argv, rc)) return rc;
   feeder::FeederModel m = feeder::loadDss("data/ieee123/ieee123.dss");
   feeder::applyTaps(m, feeder::readTapsCsv("data/ieee123/kersting_taps.csv"), "kersting_taps.csv");
   powerflow::PowerFlowNetwork net(m);

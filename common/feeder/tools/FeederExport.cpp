@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "common/core/CommandLine.h"
 #include "common/core/Error.h"
 #include "common/feeder/DssParser.h"
 #include "common/feeder/DssWriter.h"
@@ -33,12 +34,15 @@ void write(const FeederModel& m, const fs::path& dss, const std::string& coords,
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: feeder_export <shared ieee123 dir> <output dir>\n");
-    return 2;
-  }
+  CLI::App app{"feeder_export: writes data/ieee123/'s feeder files from the shared IEEE 123 OpenDSS files"};
+  std::string in_dir, out_dir;
+  app.add_option("ieee123_dir", in_dir, "the shared IEEE 123 folder (IEEE123Master.dss, BusCoords.dat)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  app.add_option("output_dir", out_dir, "where to write (created if missing)")->required();
+  if (int rc = 0; !gei::parseCommandLine(app, argc, argv, rc)) return rc;
   try {
-    fs::path in = argv[1], out = argv[2];
+    fs::path in = in_dir, out = out_dir;
     fs::create_directories(out);
     FeederModel ieee = loadDss(in / "IEEE123Master.dss");
     // Coordinates come with the Run script's "Buscoords BusCoords.dat".

@@ -2,6 +2,7 @@
 // the same function): powerflow_cli powerflow --feeder F.dss [--taps T.csv] --out V.csv
 #include <CLI/CLI.hpp>
 
+#include "common/core/CommandLine.h"
 #include "common/core/ExitCode.h"
 #include "grid_sim/powerflow/PowerflowCommand.h"
 
@@ -13,8 +14,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    int rc = app.exit(e);
-    return rc == 0 ? 0 : gei::kExitBadInput;
+    return gei::commandLineExitCode(app, e);
   }
   return exit_code;
 }
