@@ -1,8 +1,8 @@
-# One direction of dependency: a process folder (gei_agent, grid_sim, utility_controller)
+# One direction of dependency: a process folder (gei_agent, grid_sim, utility_controller, dashboard)
 # never includes another process folder's code; what they share lives in common/.
 # Run at configure time (include()) and as the ctest include_direction
 # (cmake -DGEI_SOURCE_ROOT=... -P this file); either fails naming each offending line.
-set(_gei_processes gei_agent grid_sim utility_controller)
+set(_gei_processes gei_agent grid_sim utility_controller dashboard)
 set(_gei_bad "")
 foreach(_proc ${_gei_processes})
   file(GLOB_RECURSE _files ${GEI_SOURCE_ROOT}/${_proc}/*.h ${GEI_SOURCE_ROOT}/${_proc}/*.cpp)

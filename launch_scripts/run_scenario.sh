@@ -9,7 +9,7 @@
 #   --bin DIR                 where the executables are (default build/bin)
 #   --skip-house ID           fault injection: never start this house's agent
 #   --kill-house ID --kill-after S   fault injection: kill that agent S seconds after start
-#   --kill WHO --kill-at-step K [--kill-phase P] [--restart-after S]
+#   --kill WHO --kill-at-step K [--kill-phase P] [--restart-after S]   (repeatable)
 #                             kill -9 at step K (0-based) of WHO: house_ID before its range
 #                             (P = ranges, the default) or its operation (P = operation), or
 #                             the utility before its plan (P = plan); restarted S seconds
@@ -32,10 +32,13 @@ set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() { sed -n '2,30p' "$0"; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
+[[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
 scenario="$1"; shift
 out=""; controller=""; domain=$(( ($$ % 200) + 20 )); discovery=server; ds_port=""
 bin="$root/build/bin"; skip_house=""; kill_house=""; kill_after=""; utility_opts=(); secure=0; security_dir=""
-kill_who=""; kill_step=""; kill_phase=""; restart_after=""; restart_max=0; absent_house=""; absent_steps=""
+restart_max=0; absent_house=""; absent_steps=""
+# Kills by process name (--kill is repeatable; the options after it set its step, phase, restart).
+declare -A kill_step=() kill_phase=() kill_restart=(); last_kill=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --out) out="$2"; shift 2 ;;
@@ -48,10 +51,15 @@ while [[ $# -gt 0 ]]; do
     --kill-house) kill_house="$2"; shift 2 ;;
     --kill-after) kill_after="$2"; shift 2 ;;
     --utility-opt) utility_opts+=("$2"); shift 2 ;;
-    --kill) kill_who="$2"; shift 2 ;;
-    --kill-at-step) kill_step="$2"; shift 2 ;;
-    --kill-phase) kill_phase="$2"; shift 2 ;;
-    --restart-after) restart_after="$2"; shift 2 ;;
+    --kill) last_kill="$2"; kill_step[$2]=""; shift 2 ;;
+    --kill-at-step|--kill-phase|--restart-after)
+      [[ -n "$last_kill" ]] || { echo "run_scenario.sh: $1 goes with --kill (after it)" >&2; exit 2; }
+      case "$1" in
+        --kill-at-step) kill_step[$last_kill]="$2" ;;
+        --kill-phase) kill_phase[$last_kill]="$2" ;;
+        --restart-after) kill_restart[$last_kill]="$2" ;;
+      esac
+      shift 2 ;;
     --restart-failed) if [[ "${2:-}" =~ ^[0-9]+$ ]]; then restart_max="$2"; shift 2; else restart_max=3; shift; fi ;;
     --absent-house) absent_house="$2"; shift 2 ;;
     --absent-steps) absent_steps="$2"; shift 2 ;;
@@ -65,20 +73,22 @@ done
 [[ -f "$scenario" ]] || { echo "run_scenario.sh: scenario file '$scenario' not found" >&2; exit 2; }
 [[ "$discovery" == server || "$discovery" == simple ]] || { echo "run_scenario.sh: --discovery expects server or simple, got '$discovery'" >&2; exit 2; }
 bad() { echo "run_scenario.sh: $1" >&2; exit 2; }
-if [[ -n "$kill_who" ]]; then
-  [[ "$kill_who" =~ ^house_[0-9]+$ || "$kill_who" == utility ]] ||
-    bad "--kill expects house_<id> or utility (grid_sim and the discovery server have no restart yet), got '$kill_who'"
-  [[ "$kill_step" =~ ^[0-9]+$ ]] || bad "--kill needs --kill-at-step K with K a step number (0-based), got '$kill_step'"
-  if [[ "$kill_who" == utility ]]; then
-    kill_phase="${kill_phase:-plan}"
-    [[ "$kill_phase" == plan ]] || bad "--kill-phase for the utility expects plan, got '$kill_phase'"
+for who in "${!kill_step[@]}"; do
+  [[ "$who" =~ ^house_[0-9]+$ || "$who" == utility ]] ||
+    bad "--kill expects house_<id> or utility (grid_sim and the discovery server have no restart yet), got '$who'"
+  [[ "${kill_step[$who]}" =~ ^[0-9]+$ ]] || bad "--kill $who needs --kill-at-step K with K a step number (0-based), got '${kill_step[$who]}'"
+  if [[ "$who" == utility ]]; then
+    kill_phase[$who]="${kill_phase[$who]:-plan}"
+    [[ "${kill_phase[$who]}" == plan ]] || bad "--kill-phase for the utility expects plan, got '${kill_phase[$who]}'"
   else
-    kill_phase="${kill_phase:-ranges}"
-    [[ "$kill_phase" == ranges || "$kill_phase" == operation ]] || bad "--kill-phase for a house expects ranges or operation, got '$kill_phase'"
+    kill_phase[$who]="${kill_phase[$who]:-ranges}"
+    [[ "${kill_phase[$who]}" == ranges || "${kill_phase[$who]}" == operation ]] ||
+      bad "--kill-phase for a house expects ranges or operation, got '${kill_phase[$who]}'"
   fi
-fi
-[[ -z "$restart_after" || "$restart_after" =~ ^[0-9]+([.][0-9]+)?$ ]] || bad "--restart-after expects seconds, got '$restart_after'"
-[[ -z "$restart_after" || -n "$kill_who" ]] || bad "--restart-after goes with --kill"
+  r="${kill_restart[$who]:-}"
+  [[ -z "$r" || "$r" =~ ^[0-9]+([.][0-9]+)?$ ]] || bad "--restart-after expects seconds, got '$r'"
+done
+crash_opt() { [[ -n "${kill_step[$1]+x}" ]] && echo "--crash-at ${kill_step[$1]}:${kill_phase[$1]}"; }
 [[ -z "$absent_house$absent_steps" || ( -n "$absent_house" && "$absent_steps" =~ ^[0-9]+-[0-9]+$ ) ]] ||
   bad "--absent-house ID goes with --absent-steps K-M (0-based steps), got '$absent_house' and '$absent_steps'"
 for exe in grid_sim utility_controller gei_agent; do
@@ -145,7 +155,7 @@ drop_pid() { local q keep=(); for q in "${pids[@]}"; do [[ "$q" != "$1" ]] && ke
 # Starts a dead house again with --resume (and without its fault injection).
 restart() {  # old pid, why
   local old="$1" name="${pid_name[$1]}" cmd
-  cmd="${cmd_of[$name]//--crash-at $kill_step:$kill_phase /}"
+  cmd="$(sed -E 's/--crash-at [^ ]+ //' <<< "${cmd_of[$name]}")"
   eval "start $name $cmd --resume"
   drop_pid "$old"
   restarts_of[$name]=$(( ${restarts_of[$name]:-0} + 1 ))
@@ -155,14 +165,12 @@ restart() {  # old pid, why
 common=(--scenario "$scenario" --domain "$domain" --out "$out")
 start grid_sim "$bin/grid_sim" run "${common[@]}"
 gs_pid=${pids[0]}
-fault=()
-[[ "$kill_who" == utility ]] && fault=(--crash-at "$kill_step:$kill_phase")
+fault=($(crash_opt utility))
 start utility "$bin/utility_controller" run "${common[@]}" ${controller:+--controller "$controller"} "${utility_opts[@]}" "${fault[@]}"
 n=0
 for h in $houses; do
   [[ "$h" == "$skip_house" ]] && { echo "fault injection: house $h not started" > "$out/logs/house_$h.out"; continue; }
-  fault=()
-  [[ "house_$h" == "$kill_who" ]] && fault=(--crash-at "$kill_step:$kill_phase")
+  fault=($(crash_opt "house_$h"))
   [[ "$h" == "$absent_house" ]] && fault+=(--absent-steps "$absent_steps")
   start "house_$h" "$bin/gei_agent" run "${common[@]}" --house "$h" "${fault[@]}"
   n=$((n + 1))
@@ -177,7 +185,7 @@ fi
 
 # The run ends when grid_sim ends; the others follow its final clock. Meanwhile a house
 # that dies is restarted when asked (--kill ... --restart-after, --restart-failed).
-if [[ -n "$restart_after" || $restart_max -gt 0 ]]; then
+if [[ ${#kill_restart[@]} -gt 0 || $restart_max -gt 0 ]]; then
   while kill -0 "$gs_pid" 2>/dev/null; do
     for p in "${pids[@]}"; do
       [[ -z "$p" || "$p" == "$gs_pid" ]] && continue
@@ -186,14 +194,15 @@ if [[ -n "$restart_after" || $restart_max -gt 0 ]]; then
       kill -0 "$p" 2>/dev/null && continue
       wait "$p" 2>/dev/null; prc=$?
       [[ $prc -eq 0 ]] && { drop_pid "$p"; continue; }
-      if [[ "$name" == "$kill_who" && -n "$restart_after" && ${restarts_of[$name]:-0} -eq 0 ]]; then
-        sleep "$restart_after"; restart "$p" "killed at step $kill_step ($kill_phase), restarted after $restart_after s"
+      if [[ -n "${kill_restart[$name]:-}" && ${restarts_of[$name]:-0} -eq 0 ]]; then
+        sleep "${kill_restart[$name]}"
+        restart "$p" "killed at step ${kill_step[$name]} (${kill_phase[$name]}), restarted after ${kill_restart[$name]} s"
       elif (( ${restarts_of[$name]:-0} < restart_max )); then
         restart "$p" "exited with code $prc"
       else
         drop_pid "$p"
         echo "run_scenario: $name exited with code $prc and is not restarted" >&2
-        [[ "$name" == "$kill_who" && -z "$restart_after" ]] || failed_rc=${failed_rc:-$prc}
+        [[ -n "${kill_step[$name]+x}" && -z "${kill_restart[$name]:-}" ]] || failed_rc=${failed_rc:-$prc}
       fi
     done
     sleep 0.2
@@ -213,7 +222,8 @@ for p in "${pids[@]}"; do
     continue
   fi
   wait "$p"; prc=$?
-  if [[ $prc -ne 0 && "$p" != "$killed_pid" && ( "${pid_name[$p]}" != "$kill_who" || -n "$restart_after" ) ]]; then
+  name="${pid_name[$p]}"
+  if [[ $prc -ne 0 && "$p" != "$killed_pid" && ( -z "${kill_step[$name]+x}" || -n "${kill_restart[$name]:-}" ) ]]; then
     echo "run_scenario: ${pid_name[$p]} failed with exit code $prc (log: $out/logs/${pid_name[$p]}.log)" >&2
     [[ $rc -eq 0 ]] && rc=$prc
   fi

@@ -107,6 +107,9 @@ struct RuntimeSpec {
   double phase_deadline_s = 60;
   double plan_deadline_s = 180;
   double pacing_s = 0;
+  // How long a house or the utility waits for grid_sim's clock to come back (a cut link,
+  // a lease run out) before it gives up.
+  double restart_grace_s = 300;
 };
 
 struct Scenario {

@@ -229,11 +229,12 @@ Scenario loadScenario(const std::string& path) {
   });
   if (top.has("runtime")) {
     auto r = top.map("runtime");
-    r.onlyKeys({"startup_deadline_s", "phase_deadline_s", "plan_deadline_s", "pacing_s"});
+    r.onlyKeys({"startup_deadline_s", "phase_deadline_s", "plan_deadline_s", "pacing_s", "restart_grace_s"});
     s.runtime.startup_deadline_s = r.number("startup_deadline_s", 1, 3600, s.runtime.startup_deadline_s);
     s.runtime.phase_deadline_s = r.number("phase_deadline_s", 0.5, 3600, s.runtime.phase_deadline_s);
     s.runtime.plan_deadline_s = r.number("plan_deadline_s", 0.5, 3600, s.runtime.plan_deadline_s);
     s.runtime.pacing_s = r.number("pacing_s", 0, 3600, s.runtime.pacing_s);
+    s.runtime.restart_grace_s = r.number("restart_grace_s", 0, 86400, s.runtime.restart_grace_s);
   }
 
   if (top.has("mpc")) {

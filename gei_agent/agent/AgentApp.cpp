@@ -107,9 +107,18 @@ class HouseLoop {
       log_.error("no SimClock from grid_sim within {:.0f} s; giving up", startup_deadline.count());
       result_ = kExitRuntimeError;
     } else if (clock_seen_ && grid_sim_gone) {
-      log_.error("grid_sim is gone (SimClock writer lost); stopping");
-      result_ = kExitRuntimeError;
+      // A cut link or a restart: wait for the clock to come back, up to the grace.
+      if (!gone_since_) {
+        gone_since_ = since_start;
+        log_.warn("grid_sim is gone (SimClock writer lost); waiting up to {:.0f} s (runtime.restart_grace_s) for it",
+                  s_.runtime.restart_grace_s);
+      } else if (since_start - *gone_since_ > duration<double>(s_.runtime.restart_grace_s)) {
+        log_.error("grid_sim has been gone for {:.0f} s (runtime.restart_grace_s); stopping", s_.runtime.restart_grace_s);
+        result_ = kExitRuntimeError;
+      }
     } else {
+      if (gone_since_ && clock_seen_) log_.info("grid_sim's clock is back");
+      gone_since_.reset();
       tryOperate();
     }
   }
@@ -325,6 +334,7 @@ class HouseLoop {
   std::uint64_t run_id_ = 0;
   int log_rows_ = 0;
   int back_said_ = -2;
+  std::optional<duration<double>> gone_since_;  // since when grid_sim's clock writer is lost
   std::map<int, gei::msg::MeterStatus> status_by_step_;
   std::map<int, gei::msg::DispatchSignal> dispatch_by_step_;
   int ranges_done_ = -1, operated_ = -1;

@@ -216,6 +216,14 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
           if (id >= 0) {
             absent.insert(id);
             summary.absent(id, k, "missing at phase " + std::to_string(phase) + ": " + m.reason);
+            if (phase == 4) {
+              // Its go-ahead went out before: a restarted house must not operate the step now.
+              MeterStatus ms;
+              ms.house_id(id);
+              ms.step(k);
+              ms.absent(true);
+              status_out.write(ms);
+            }
           } else if (m.participant == kUtility) {
             utility_alive = false;
           }

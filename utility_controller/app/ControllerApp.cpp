@@ -114,6 +114,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
   int planned = -1;
   bool clock_seen = false;
   std::uint64_t run_id = 0;
+  std::optional<steady_clock::time_point> gone_since;  // grid_sim's clock writer lost since
   std::optional<ControlPlan> last_plan;  // the last plan sent, with its dispatches
   std::vector<DispatchSignal> last_dispatch;
   steady_clock::time_point last_sent{};
@@ -167,9 +168,20 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       return kExitOk;
     }
     if (clock_in.reader().matched() == 0) {
-      log_->error("grid_sim is gone (SimClock writer lost); stopping");
-      return kExitRuntimeError;
+      // A cut link or a restart: wait for the clock to come back, up to the grace.
+      if (!gone_since) {
+        gone_since = steady_clock::now();
+        log_->warn("grid_sim is gone (SimClock writer lost); waiting up to {:.0f} s (runtime.restart_grace_s) for it",
+                   scenario_.runtime.restart_grace_s);
+      } else if (steady_clock::now() - *gone_since > duration<double>(scenario_.runtime.restart_grace_s)) {
+        log_->error("grid_sim has been gone for {:.0f} s (runtime.restart_grace_s); stopping",
+                    scenario_.runtime.restart_grace_s);
+        return kExitRuntimeError;
+      }
+      continue;
     }
+    if (gone_since) log_->info("grid_sim's clock is back");
+    gone_since.reset();
     const int k = clock->step();
     // A plan grid_sim has not taken yet (the clock is still at its phase 3) is sent again:
     // it refuses a restarted utility's samples until the dead one's lease has run out.
