@@ -12,8 +12,9 @@
 #   --kill WHO --kill-at-step K [--kill-phase P] [--restart-after S]   (repeatable)
 #                             kill -9 at step K (0-based) of WHO: house_ID before its range
 #                             (P = ranges, the default) or its operation (P = operation), or
-#                             the utility before its plan (P = plan); restarted S seconds
-#                             later with --resume when --restart-after is given
+#                             the utility before its plan (P = plan), or the Discovery
+#                             Server (`discovery`) when step K begins; restarted S seconds
+#                             later (with --resume) when --restart-after is given
 #   --restart-failed [N]      a house or utility process that dies is restarted with
 #                             --resume, at most N times (default 3); DIR/logs/restarts.log
 #                             says who and when
@@ -74,10 +75,13 @@ done
 [[ "$discovery" == server || "$discovery" == simple ]] || { echo "run_scenario.sh: --discovery expects server or simple, got '$discovery'" >&2; exit 2; }
 bad() { echo "run_scenario.sh: $1" >&2; exit 2; }
 for who in "${!kill_step[@]}"; do
-  [[ "$who" =~ ^house_[0-9]+$ || "$who" == utility ]] ||
-    bad "--kill expects house_<id> or utility (grid_sim and the discovery server have no restart yet), got '$who'"
+  [[ "$who" =~ ^house_[0-9]+$ || "$who" == utility || "$who" == discovery ]] ||
+    bad "--kill expects house_<id>, utility or discovery (grid_sim has no restart yet), got '$who'"
   [[ "${kill_step[$who]}" =~ ^[0-9]+$ ]] || bad "--kill $who needs --kill-at-step K with K a step number (0-based), got '${kill_step[$who]}'"
-  if [[ "$who" == utility ]]; then
+  if [[ "$who" == discovery ]]; then
+    [[ -z "${kill_phase[$who]:-}" ]] || bad "--kill discovery takes no --kill-phase (it is killed when step K begins)"
+    [[ $secure -eq 0 && "$discovery" == server ]] || bad "--kill discovery needs the Discovery Server (not --secure or --discovery simple)"
+  elif [[ "$who" == utility ]]; then
     kill_phase[$who]="${kill_phase[$who]:-plan}"
     [[ "${kill_phase[$who]}" == plan ]] || bad "--kill-phase for the utility expects plan, got '${kill_phase[$who]}'"
   else
@@ -131,8 +135,8 @@ if [[ $secure -eq 1 ]]; then
 elif [[ "$discovery" == server ]]; then
   # The server binary itself (not the fastdds python wrapper), so that its PID is the
   # process to stop.
-  fast-discovery-server -i 0 -l 127.0.0.1 -p "$ds_port" > "$out/logs/discovery_server.out" 2>&1 &
-  ds_pid=$!
+  start_discovery() { fast-discovery-server -i 0 -l 127.0.0.1 -p "$ds_port" >> "$out/logs/discovery_server.out" 2>&1 & ds_pid=$!; }
+  start_discovery
   export GEI_DISCOVERY_SERVER="127.0.0.1:$ds_port"
   sleep 0.5
 fi
@@ -185,8 +189,25 @@ fi
 
 # The run ends when grid_sim ends; the others follow its final clock. Meanwhile a house
 # that dies is restarted when asked (--kill ... --restart-after, --restart-failed).
-if [[ ${#kill_restart[@]} -gt 0 || $restart_max -gt 0 ]]; then
+# The Discovery Server is killed when grid_sim begins step K (its log names the step before).
+ds_killed_at=""
+step_begun() {  # K
+  if (( $1 == 0 )); then grep -q "all participants ready" "$out/logs/grid_sim.log" 2>/dev/null
+  else grep -q "\] step $1/" "$out/logs/grid_sim.log" 2>/dev/null; fi
+}
+if [[ ${#kill_restart[@]} -gt 0 || $restart_max -gt 0 || -n "${kill_step[discovery]+x}" ]]; then
   while kill -0 "$gs_pid" 2>/dev/null; do
+    if [[ -n "${kill_step[discovery]+x}" && -z "$ds_killed_at" ]] && step_begun "${kill_step[discovery]}"; then
+      kill -KILL "$ds_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null
+      ds_killed_at=$SECONDS
+      echo "$(date -u +%H:%M:%S) discovery server killed at step ${kill_step[discovery]}" >> "$out/logs/restarts.log"
+    fi
+    if [[ -n "$ds_killed_at" && "$ds_killed_at" != done && -n "${kill_restart[discovery]:-}" ]] &&
+       (( SECONDS - ds_killed_at >= ${kill_restart[discovery]%.*} )); then
+      start_discovery
+      ds_killed_at=done
+      echo "$(date -u +%H:%M:%S) discovery server restarted (1) after ${kill_restart[discovery]} s" >> "$out/logs/restarts.log"
+    fi
     for p in "${pids[@]}"; do
       [[ -z "$p" || "$p" == "$gs_pid" ]] && continue
       name="${pid_name[$p]}"

@@ -205,9 +205,25 @@ def test_utility_restart_mpc():
     print(f"PASS utility restart, mpc ({len(files)} CSV files as without the crash)")
 
 
+def test_discovery_restart():
+    """The Discovery Server killed at step 1 and back 1 s later: matched participants keep
+    talking, and a house restarted after it (step 3) is discovered through the new server."""
+    sc = variant(PACED, "discovery")
+    clean = run(sc, 166)
+    r = run(sc, 167, "--kill", "discovery", "--kill-at-step", "1", "--restart-after", "1",
+            "--kill", f"house_{HOUSE}", "--kill-at-step", "3", "--restart-after", "0.5")
+    log = (r / "logs/restarts.log").read_text()
+    check("discovery server killed at step 1" in log and "discovery server restarted" in log, f"restarts.log: {log!r}")
+    check(summary(r)["absent_houses"] == [], f"no house absent: {summary(r)['absent_houses']}")
+    check([x["who"] for x in restarts(r)] == [f"house_{HOUSE}"], f"the house's restart recorded: {restarts(r)}")
+    files = same_apart_from_restarts(clean, r)
+    print(f"PASS discovery restart ({len(files)} CSV files as without the faults)")
+
+
 def test_bad_options():
     """Fault options with bad values are refused with exit 2 and a message naming them."""
-    cases = [(["--kill", "grid_sim", "--kill-at-step", "1"], "--kill expects house_<id> or utility"),
+    cases = [(["--kill", "grid_sim", "--kill-at-step", "1"], "--kill expects house_<id>, utility or discovery"),
+             (["--kill", "discovery", "--kill-at-step", "1", "--secure"], "--kill discovery needs the Discovery Server"),
              (["--kill", "house_59"], "--kill-at-step"),
              (["--kill", "house_59", "--kill-at-step", "1", "--kill-phase", "plan"], "--kill-phase for a house expects"),
              (["--restart-after", "3"], "--restart-after goes with --kill"),
