@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The MPC's solver figures from recorded runs: model size, per-step solve time (median,
 max) and gap, read from each run's utility log and summary.json.
 
@@ -16,12 +16,15 @@ the whole planStep (block-level MILP, network LP check, and the full MILP when i
 "start kept": steps where too little time was left for it and the best checked start was
 the plan).
 """
+import argparse
 import json
 import pathlib
 import re
 import statistics
 import subprocess
 import sys
+
+from cli import parse_args
 
 LINE = re.compile(r"step (\d+) mpc: milp (\w+): rows (\d+), columns (\d+), integers (\d+), time ([0-9.e+-]+) s, "
                   r"gap ([0-9.e+-]+) %, nodes \d+, objective ([0-9.e+-]+)")
@@ -102,16 +105,23 @@ def optimum(run, limit_s):
     return 0
 
 
-def main():
-    if len(sys.argv) >= 3 and sys.argv[1] == "--optimum":
-        limit = 300.0
-        if "--limit" in sys.argv:
-            limit = float(sys.argv[sys.argv.index("--limit") + 1])
-        return optimum(pathlib.Path(sys.argv[2]), limit)
-    if len(sys.argv) < 2 or sys.argv[1] in ("-h", "--help"):
-        print(__doc__.strip())
-        return 0 if len(sys.argv) >= 2 else 2
-    rows = [summarize(pathlib.Path(a)) for a in sys.argv[1:]]
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("run_dirs", nargs="*", type=pathlib.Path, metavar="RUN_DIR", help="run folders to summarize")
+    ap.add_argument("--optimum", type=pathlib.Path, metavar="RUN_DIR",
+                    help="solve this run's snapshots again with the full MILP alone")
+    ap.add_argument("--limit", type=float, metavar="SECONDS", help="the full MILP's time limit (default 300)")
+    a = parse_args(ap, argv)
+    if a.optimum is not None:
+        if a.run_dirs:
+            ap.error("--optimum takes one RUN_DIR and no others")
+        return optimum(a.optimum, 300.0 if a.limit is None else a.limit)
+    if a.limit is not None:
+        ap.error("--limit goes with --optimum")
+    if not a.run_dirs:
+        ap.error("expected RUN_DIR [RUN_DIR ...] or --optimum RUN_DIR")
+    rows = [summarize(run) for run in a.run_dirs]
     print(f"{'run':28s} {'GEI %':>6s} {'rows':>6s} {'cols':>6s} {'ints':>5s} {'solves':>6s} "
           f"{'median s':>8s} {'max s':>6s} {'max gap %':>9s} {'final gap %':>11s} {'full MILP':>9s} {'start kept':>10s} {'wall s':>7s}")
     for r in rows:

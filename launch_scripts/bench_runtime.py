@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Runtime benchmark: coordination overhead, start-up, wall time, memory and idle CPU of
 the whole co-simulation with all ~85 house processes. Prints its figures; asserts nothing.
 

@@ -4,5 +4,13 @@
 #   launch_scripts/bench_runtime.sh [--secure]   (--secure: also the coordination run secured, beside the plain one)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+# The command line is checked before set-up, so that --help or a typo starts no build.
+for arg in "$@"; do
+  case "$arg" in
+    -h|--help) exec /usr/bin/python3 "$root/launch_scripts/bench_runtime.py" --help ;;
+    --secure) ;;
+    *) echo "bench_runtime.sh: unknown option '$arg' (expected --secure or nothing)" >&2; exit 2 ;;
+  esac
+done
 "$root/launch_scripts/setup.sh" > /dev/null
 exec /usr/bin/python3 "$root/launch_scripts/bench_runtime.py" "$@"

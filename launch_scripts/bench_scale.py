@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Scale benchmark: the default scenario with 1, 2, 4 (8) houses per load bus, over
 multinode.sh nodes (at most 90 houses a node), printing per size: start-up until every
 participant matched, per-phase coordination overhead (passive houses, greedy: the
@@ -24,6 +24,7 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "launch_scripts"))
 from bench_runtime import cpu_s, procs_of  # noqa: E402
+from cli import parse_args  # noqa: E402
 
 HOUSES_PER_NODE = 90
 
@@ -84,7 +85,7 @@ def main():
     ap.add_argument("--out", type=pathlib.Path, help="keep the runs here (default: a temporary folder)")
     ap.add_argument("--bin", type=pathlib.Path, default=ROOT / "build/bin", help="the executables")
     ap.add_argument("--only", choices=("coordination", "mpc"), help="one of the two runs per size")
-    a = ap.parse_args()
+    a = parse_args(ap)
     try:
         sizes = [int(x) for x in a.sizes.split(",")]
     except ValueError:

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Figures and a self-contained HTML report of a run folder.
 
     /usr/bin/python3 launch_scripts/make_report.py RUN_DIR [--sweep SWEEP_DIR] [--scenario FILE]
@@ -21,6 +21,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from plots.rundata import Run, clock_to_h, h_to_clock, restored_energy, served_demand, houses_restored_per_step  # noqa: E402
 from plots.figures import render_run  # noqa: E402
 from plots.sweep_figures import render_sweep, read_sweep, ok_rows  # noqa: E402
+from cli import parse_args  # noqa: E402
 
 CSS = """
 body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
@@ -226,7 +227,7 @@ def main(argv=None):
     ap.add_argument("run_dir")
     ap.add_argument("--sweep", help="sweep folder with sweep.csv (adds the sweep figures)")
     ap.add_argument("--scenario", help="scenario file (default: found from the run folder)")
-    a = ap.parse_args(argv)
+    a = parse_args(ap, argv)
     run_dir = pathlib.Path(a.run_dir)
     if not run_dir.is_dir():
         print(f"make_report.py: run folder '{run_dir}' not found", file=sys.stderr)

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Writes a variant of a scenario with K houses per load bus and its sources scaled by K.
 
   launch_scripts/make_scaled_scenario.py --houses-per-bus K [--scenario FILE] --out FILE
@@ -18,6 +18,8 @@ import sys
 
 import yaml
 
+from cli import parse_args
+
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DEFAULT = ROOT / "data/scenarios/ieee123_blackstart.yaml"
 
@@ -33,7 +35,7 @@ def main():
     ap.add_argument("--houses-per-bus", type=int, required=True, metavar="K", help="houses per load bus (1-8)")
     ap.add_argument("--scenario", type=pathlib.Path, default=DEFAULT, help="the scenario to scale (default: the default scenario)")
     ap.add_argument("--out", type=pathlib.Path, required=True, help="the scenario file to write")
-    a = ap.parse_args()
+    a = parse_args(ap)
     k = a.houses_per_bus
     if not 1 <= k <= 8:
         die(f"--houses-per-bus expects an integer in 1..8, got {k}")

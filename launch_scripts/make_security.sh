@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Writes the DDS Security files of one scenario's participants (openssl):
-#   launch_scripts/make_security.sh SCENARIO DIR [--domain N] [--bin DIR]
+#   launch_scripts/make_security.sh SCENARIO DIR [--bin DIR]   (every domain id 0..232 is allowed)
 # DIR/ca.pem (the run's certificate authority; its key DIR/private/ca_key.pem), a signed
 # governance document DIR/governance.p7s, and per participant (grid_sim, utility, every
 # house_<id>, observer) DIR/<name>/cert.pem, key.pem and a signed permissions.p7s:
@@ -23,7 +23,10 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() { sed -n '2,20p' "$0"; }
 die() { echo "make_security.sh: $*" >&2; exit 2; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
-case "$1" in -h|--help) usage; exit 0 ;; esac
+case "$1" in
+  -h|--help) usage; exit 0 ;;
+  -*) echo "make_security.sh: unknown option '$1' (SCENARIO and DIR come first)" >&2; usage >&2; exit 2 ;;
+esac
 [[ $# -ge 2 ]] || { usage >&2; exit 2; }
 scenario="$1"; dir="$2"; shift 2
 bin="$root/build/bin"

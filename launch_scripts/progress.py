@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Progress of a running scenario on the terminal: step k of K, elapsed, estimated remaining.
 
     /usr/bin/python3 launch_scripts/progress.py RUN_DIR [TOTAL_STEPS] [--pid PID] [--interval S]
@@ -19,6 +19,8 @@ import re
 import signal
 import sys
 import time
+
+from cli import parse_args
 
 STEP = re.compile(r"step (\d+)/(\d+) (\d\d:\d\d)")
 
@@ -95,7 +97,7 @@ def main(argv=None):
     ap.add_argument("total_steps", nargs="?", type=int)
     ap.add_argument("--pid", type=int, help="stop following when this process has ended")
     ap.add_argument("--interval", type=float, default=1.0, help="seconds between log reads")
-    a = ap.parse_args(argv)
+    a = parse_args(ap, argv)
     signal.signal(signal.SIGTERM, lambda *_: STOP.update(requested=True))
     try:
         return follow(a.run_dir, a.total_steps, a.pid, a.interval)

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Realized against planned GFM load steps, from runs' frequency_check.csv.
 
   launch_scripts/step_mismatch.py RUN_DIR [RUN_DIR...] [--min-kw 1.0]

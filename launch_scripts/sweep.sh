@@ -16,7 +16,7 @@
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 py=/usr/bin/python3
-usage() { sed -n '2,17p' "$0"; }
+usage() { sed -n '2,15p' "$0"; }
 pens="15,25,50,75,100"; seeds="1"; controllers="mpc,greedy"; out=""
 scenario="$root/data/scenarios/ieee123_blackstart.yaml"; domain_base=150; step_progress=1
 while [[ $# -gt 0 ]]; do

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Helpers of launch_scripts/sweep.sh.
 
     sweep_collect.py variant BASE.yaml OUT.yaml PENETRATION CONTROLLER SEED
@@ -142,6 +142,13 @@ def print_table(sweep_csv):
 
 
 def main(argv):
+    if len(argv) >= 2 and argv[1] in ("-h", "--help"):
+        print(__doc__.strip())
+        return 0
+    option = next((a for a in argv[1:] if a.startswith("-")), None)
+    if option is not None:
+        print(f"sweep_collect.py: unknown option '{option}'\n{__doc__.strip()}", file=sys.stderr)
+        return 2
     if len(argv) >= 2 and argv[1] == "variant" and len(argv) == 7:
         variant(*argv[2:])
     elif len(argv) >= 2 and argv[1] == "row" and len(argv) == 8:
