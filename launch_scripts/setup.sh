@@ -23,7 +23,7 @@ packages=(
   libeigen3-dev libsuitesparse-dev coinor-libipopt-dev coinor-libcbc-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libgtest-dev
   python3 python3-matplotlib python3-numpy python3-yaml
-  iproute2 nftables
+  iproute2 nftables openssl
   libcpp-httplib-dev chromium python3-websocket
 )
 missing=()
