@@ -1,12 +1,13 @@
 #pragma once
 // The scenario: everything a run needs that is not private to a house. Parsed from
-// YAML into typed structs; defaults and bounds live in ScenarioLoader.cpp only.
+// YAML into typed structs; keys, defaults and bounds live in ScenarioKeys.h only.
 #include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "common/core/SimTime.h"
+#include "common/scenario/ScenarioKeys.h"
 
 namespace gei::scenario {
 
@@ -39,7 +40,7 @@ struct GfmSpec {
   double damping_pu = 0;
   double droop_pu = 0;
   double governor_tau_s = 0;
-  double v_ref_pu = 1.0;
+  double v_ref_pu = keyDefault("gfms[]", "v_ref_pu");
 };
 
 struct PvSpec {
@@ -70,46 +71,46 @@ struct TgSpec {
 };
 
 struct Limits {
-  double frequency_min_hz = 59.5;
-  double frequency_max_hz = 60.5;
-  double qss_max_deviation_hz = 0.5;
-  double nadir_max_deviation_hz = 0.5;
-  double rocof_hz_per_s = 2.0;
-  double voltage_min_pu = 0.95;
-  double voltage_max_pu = 1.05;
+  double frequency_min_hz = keyDefault("limits", "frequency_min_hz");
+  double frequency_max_hz = keyDefault("limits", "frequency_max_hz");
+  double qss_max_deviation_hz = keyDefault("limits", "qss_max_deviation_hz");
+  double nadir_max_deviation_hz = keyDefault("limits", "nadir_max_deviation_hz");
+  double rocof_hz_per_s = keyDefault("limits", "rocof_hz_per_s");
+  double voltage_min_pu = keyDefault("limits", "voltage_min_pu");
+  double voltage_max_pu = keyDefault("limits", "voltage_max_pu");
 };
 
 struct SynchronismLimits {
-  double frequency_hz = 0.3;
-  double voltage_pct = 10;
-  double angle_deg = 20;
+  double frequency_hz = keyDefault("synchronism", "frequency_hz");
+  double voltage_pct = keyDefault("synchronism", "voltage_pct");
+  double angle_deg = keyDefault("synchronism", "angle_deg");
 };
 
 // The black-start MPC's solver settings (utility_controller --mpc-* options override).
 struct MpcSpec {
-  double time_limit_s = 45;  // per step; the incumbent is kept when it is reached
-  double rel_gap = 0.005;
-  int threads = 2;
+  double time_limit_s = keyDefault("mpc", "time_limit_s");  // per step; the incumbent is kept when it is reached
+  double rel_gap = keyDefault("mpc", "rel_gap");
+  int threads = static_cast<int>(keyDefault("mpc", "threads"));
   // Constraint tightening against what the MPC's model does not see (lossless
   // LinDist3Flow, forecast and tracking errors): the plan keeps RoCoF, nadir, QSS
   // deviation and the frequency band within (1 - frequency_margin) of their limits and
   // each GFM's apparent power within (1 - capacity_margin) of its rating. grid_sim checks
   // the real limits.
-  double frequency_margin = 0.25;
-  double capacity_margin = 0.15;
+  double frequency_margin = keyDefault("mpc", "frequency_margin");
+  double capacity_margin = keyDefault("mpc", "capacity_margin");
   // Each plan's first interval is simulated (VSG dynamics) before it is sent and must
   // keep every frequency limit within (1 - verify_tolerance) of it, or it is repaired.
-  double verify_tolerance = 0.02;
+  double verify_tolerance = keyDefault("mpc", "verify_tolerance");
 };
 
 struct RuntimeSpec {
-  double startup_deadline_s = 90;
-  double phase_deadline_s = 60;
-  double plan_deadline_s = 180;
-  double pacing_s = 0;
+  double startup_deadline_s = keyDefault("runtime", "startup_deadline_s");
+  double phase_deadline_s = keyDefault("runtime", "phase_deadline_s");
+  double plan_deadline_s = keyDefault("runtime", "plan_deadline_s");
+  double pacing_s = keyDefault("runtime", "pacing_s");
   // How long a house or the utility waits for grid_sim's clock to come back (a cut link,
   // a lease run out) before it gives up.
-  double restart_grace_s = 300;
+  double restart_grace_s = keyDefault("runtime", "restart_grace_s");
 };
 
 struct Scenario {

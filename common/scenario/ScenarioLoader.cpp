@@ -9,38 +9,48 @@
 #include <set>
 
 #include "common/core/Error.h"
+#include "common/scenario/ScenarioKeys.h"
 
 namespace gei::scenario {
 
 namespace {
 
-// Field access that names file, line and field on every error.
+// Field access that names file, line and field on every error. Each mapping is a
+// section of kScenarioKeys: it accepts that section's keys, and reading a key the table
+// does not have is a logic_error (a key read without its documentation).
 class Fields {
  public:
-  Fields(const std::string& file, const YAML::Node& node, std::string path)
-      : file_(file), node_(node), path_(std::move(path)) {
+  Fields(const std::string& file, const YAML::Node& node, std::string path, std::string section)
+      : file_(file), node_(node), path_(std::move(path)), section_(std::move(section)) {
     if (!node_.IsMap()) fail(path_, "expected a mapping");
   }
 
-  // Every key of the mapping must be one of `known`.
-  void onlyKeys(std::initializer_list<const char*> known) const {
-    std::set<std::string> k(known.begin(), known.end());
+  // Every key of the mapping must be one of the section's.
+  void onlyKeys() const {
+    std::set<std::string_view> known;
+    std::string list;
+    for (const auto& k : scenarioKeys()) {
+      if (k.section != section_) continue;
+      known.insert(k.key);
+      list += (list.empty() ? "" : ", ") + std::string(k.key);
+    }
     for (const auto& kv : node_) {
       const auto key = kv.first.as<std::string>();
-      if (!k.count(key)) {
-        std::string list;
-        for (const auto* s : known) list += std::string(list.empty() ? "" : ", ") + s;
-        failAt(kv.first, path_ + "." + key, "unknown key (expected one of: " + list + ")");
-      }
+      if (!known.count(key)) failAt(kv.first, path_ + "." + key, "unknown key (expected one of: " + list + ")");
     }
   }
 
-  bool has(const char* key) const { return static_cast<bool>(node_[key]); }
+  const ScenarioKey& spec(const char* key) const { return scenarioKey(section_, key); }
+  bool has(const char* key) const {
+    spec(key);
+    return static_cast<bool>(node_[key]);
+  }
   YAML::Node node(const char* key) const {
+    spec(key);
     if (!node_[key]) fail(path_ + "." + key, "missing required field");
     return node_[key];
   }
-  Fields map(const char* key) const { return {file_, node(key), path_ + "." + key}; }
+  Fields map(const char* key) const { return {file_, node(key), path_ + "." + key, key}; }
 
   template <class T>
   T get(const char* key) const {
@@ -55,14 +65,11 @@ class Fields {
   T get(const char* key, T fallback) const {
     return has(key) ? get<T>(key) : fallback;
   }
-  double number(const char* key, double lo, double hi) const {
-    const auto v = get<double>(key);
-    checkRange(key, v, lo, hi);
-    return v;
-  }
-  double number(const char* key, double lo, double hi, double fallback) const {
-    const auto v = get<double>(key, fallback);
-    checkRange(key, v, lo, hi);
+  // A number key, in the table's range; an optional one missing is the table's default.
+  double number(const char* key) const {
+    const auto& k = spec(key);
+    const auto v = k.required ? get<double>(key) : get<double>(key, k.default_value);
+    checkRange(key, v, k.min, k.max);
     return v;
   }
   std::string path(const char* key) const { return path_ + "." + key; }
@@ -97,6 +104,7 @@ class Fields {
   std::string file_;
   YAML::Node node_;
   std::string path_;
+  std::string section_;
 };
 
 template <class F>
@@ -104,8 +112,24 @@ void forEachItem(const std::string& file, const Fields& parent, const char* key,
   auto list = parent.node(key);
   if (!list.IsSequence()) parent.failAt(list, parent.path(key), "expected a list");
   for (size_t i = 0; i < list.size(); ++i) {
-    f(Fields(file, list[i], parent.path(key) + "[" + std::to_string(i) + "]"));
+    f(Fields(file, list[i], parent.path(key) + "[" + std::to_string(i) + "]", std::string(key) + "[]"));
   }
+}
+
+void checkPhases(const Fields& house, const std::vector<int>& phases) {
+  const auto& k = house.spec("phases");
+  std::string among;
+  for (int p = static_cast<int>(k.min); p <= static_cast<int>(k.max); ++p)
+    among += (among.empty() ? "" : ", ") + std::to_string(p);
+  for (int p : phases)
+    if (p < k.min || p > k.max) house.fail(house.path("phases"), "expected phases among " + among);
+}
+
+void checkHouseId(const Fields& house, int id) {
+  const auto& k = house.spec("id");
+  if (id < k.min || id > k.max)
+    house.fail(house.path("id"), "expected an id in [" + std::to_string(static_cast<int>(k.min)) + ", " +
+                                     std::to_string(static_cast<int>(k.max)) + "]");
 }
 
 std::uint64_t splitmix64(std::uint64_t x) {
@@ -128,17 +152,15 @@ Scenario loadScenario(const std::string& path) {
   }
   Scenario s;
   s.source_file = path;
-  Fields top(path, root, "scenario");
-  top.onlyKeys({"name", "seed", "start", "end", "dt_s", "horizon", "gei_penetration_pct",
-                "controller", "feeder", "profiles_dir", "transmission_grid", "limits",
-                "synchronism", "gfms", "pvs", "switches", "blocks", "houses", "runtime", "mpc"});
+  Fields top(path, root, "scenario", "scenario");
+  top.onlyKeys();
   s.name = top.get<std::string>("name");
   s.seed = top.get<std::uint64_t>("seed");
   s.start_s = parseClock(top.get<std::string>("start"), path + ": scenario.start");
   s.end_s = parseClock(top.get<std::string>("end"), path + ": scenario.end");
-  s.dt_s = static_cast<int>(top.number("dt_s", 60, 3600));
-  s.horizon = static_cast<int>(top.number("horizon", 1, 48));
-  s.gei_penetration_pct = top.number("gei_penetration_pct", 0, 100);
+  s.dt_s = static_cast<int>(top.number("dt_s"));
+  s.horizon = static_cast<int>(top.number("horizon"));
+  s.gei_penetration_pct = top.number("gei_penetration_pct");
   const auto controller = top.get<std::string>("controller", "greedy");
   if (controller == "greedy") s.controller = ControllerKind::kGreedy;
   else if (controller == "mpc") s.controller = ControllerKind::kMpc;
@@ -153,55 +175,53 @@ Scenario loadScenario(const std::string& path) {
   s.profiles_dir = resolve(top.get<std::string>("profiles_dir", ".."));
 
   auto tg = top.map("transmission_grid");
-  tg.onlyKeys({"bus", "s_rated_kva", "returns_at"});
+  tg.onlyKeys();
   s.tg.bus = tg.get<std::string>("bus");
-  s.tg.s_rated_kva = tg.number("s_rated_kva", 1, 1e6);
+  s.tg.s_rated_kva = tg.number("s_rated_kva");
   s.tg.returns_at_s =
       parseClock(tg.get<std::string>("returns_at"), path + ": scenario.transmission_grid.returns_at");
 
   if (top.has("limits")) {
     auto l = top.map("limits");
-    l.onlyKeys({"frequency_min_hz", "frequency_max_hz", "qss_max_deviation_hz",
-                "nadir_max_deviation_hz", "rocof_hz_per_s", "voltage_min_pu", "voltage_max_pu"});
-    s.limits.frequency_min_hz = l.number("frequency_min_hz", 50, 60, s.limits.frequency_min_hz);
-    s.limits.frequency_max_hz = l.number("frequency_max_hz", 60, 70, s.limits.frequency_max_hz);
-    s.limits.qss_max_deviation_hz = l.number("qss_max_deviation_hz", 0.01, 5, s.limits.qss_max_deviation_hz);
-    s.limits.nadir_max_deviation_hz = l.number("nadir_max_deviation_hz", 0.01, 5, s.limits.nadir_max_deviation_hz);
-    s.limits.rocof_hz_per_s = l.number("rocof_hz_per_s", 0.01, 20, s.limits.rocof_hz_per_s);
-    s.limits.voltage_min_pu = l.number("voltage_min_pu", 0.5, 1, s.limits.voltage_min_pu);
-    s.limits.voltage_max_pu = l.number("voltage_max_pu", 1, 1.5, s.limits.voltage_max_pu);
+    l.onlyKeys();
+    s.limits.frequency_min_hz = l.number("frequency_min_hz");
+    s.limits.frequency_max_hz = l.number("frequency_max_hz");
+    s.limits.qss_max_deviation_hz = l.number("qss_max_deviation_hz");
+    s.limits.nadir_max_deviation_hz = l.number("nadir_max_deviation_hz");
+    s.limits.rocof_hz_per_s = l.number("rocof_hz_per_s");
+    s.limits.voltage_min_pu = l.number("voltage_min_pu");
+    s.limits.voltage_max_pu = l.number("voltage_max_pu");
   }
   if (top.has("synchronism")) {
     auto y = top.map("synchronism");
-    y.onlyKeys({"frequency_hz", "voltage_pct", "angle_deg"});
-    s.synchronism.frequency_hz = y.number("frequency_hz", 0.001, 5, s.synchronism.frequency_hz);
-    s.synchronism.voltage_pct = y.number("voltage_pct", 0.1, 50, s.synchronism.voltage_pct);
-    s.synchronism.angle_deg = y.number("angle_deg", 0.1, 90, s.synchronism.angle_deg);
+    y.onlyKeys();
+    s.synchronism.frequency_hz = y.number("frequency_hz");
+    s.synchronism.voltage_pct = y.number("voltage_pct");
+    s.synchronism.angle_deg = y.number("angle_deg");
   }
   forEachItem(path, top, "gfms", [&](const Fields& g) {
-    g.onlyKeys({"name", "bus", "s_rated_kva", "e_max_kwh", "soc_initial", "soc_min",
-                "inertia_h_s", "damping_pu", "droop_pu", "governor_tau_s", "v_ref_pu"});
+    g.onlyKeys();
     GfmSpec x;
     x.name = g.get<std::string>("name");
     x.bus = g.get<std::string>("bus");
-    x.s_rated_kva = g.number("s_rated_kva", 0.1, 1e5);
-    x.e_max_kwh = g.number("e_max_kwh", 0.1, 1e6);
-    x.soc_initial = g.number("soc_initial", 0, 1);
-    x.soc_min = g.number("soc_min", 0, 1);
-    x.inertia_h_s = g.number("inertia_h_s", 0.01, 60);
-    x.damping_pu = g.number("damping_pu", 0, 1000);
-    x.droop_pu = g.number("droop_pu", 0.1, 1000);
-    x.governor_tau_s = g.number("governor_tau_s", 0.001, 60);
-    x.v_ref_pu = g.number("v_ref_pu", 0.9, 1.1, 1.0);
+    x.s_rated_kva = g.number("s_rated_kva");
+    x.e_max_kwh = g.number("e_max_kwh");
+    x.soc_initial = g.number("soc_initial");
+    x.soc_min = g.number("soc_min");
+    x.inertia_h_s = g.number("inertia_h_s");
+    x.damping_pu = g.number("damping_pu");
+    x.droop_pu = g.number("droop_pu");
+    x.governor_tau_s = g.number("governor_tau_s");
+    x.v_ref_pu = g.number("v_ref_pu");
     s.gfms.push_back(x);
   });
   forEachItem(path, top, "pvs", [&](const Fields& p) {
-    p.onlyKeys({"name", "bus", "p_rated_kw"});
+    p.onlyKeys();
     s.pvs.push_back({p.get<std::string>("name"), p.get<std::string>("bus"), -1,
-                     p.number("p_rated_kw", 0, 1e5)});
+                     p.number("p_rated_kw")});
   });
   forEachItem(path, top, "switches", [&](const Fields& w) {
-    w.onlyKeys({"name", "from", "to", "type"});
+    w.onlyKeys();
     SwitchSpec x;
     x.name = w.get<std::string>("name");
     x.from_bus = w.get<std::string>("from");
@@ -213,39 +233,38 @@ Scenario loadScenario(const std::string& path) {
     s.switches.push_back(x);
   });
   forEachItem(path, top, "blocks", [&](const Fields& b) {
-    b.onlyKeys({"name", "buses"});
+    b.onlyKeys();
     s.blocks.push_back({b.get<std::string>("name"), b.get<std::vector<std::string>>("buses")});
   });
   forEachItem(path, top, "houses", [&](const Fields& h) {
-    h.onlyKeys({"id", "bus", "phases"});
+    h.onlyKeys();
     HouseSpec x;
     x.id = h.get<int>("id");
     x.bus = h.get<std::string>("bus");
     x.phases = h.get<std::vector<int>>("phases");
-    for (int p : x.phases)
-      if (p < 1 || p > 3) h.fail(h.path("phases"), "expected phases among 1, 2, 3");
-    if (x.id < 0 || x.id > 1'000'000) h.fail(h.path("id"), "expected an id in [0, 1000000]");
+    checkPhases(h, x.phases);
+    checkHouseId(h, x.id);
     s.houses.push_back(x);
   });
   if (top.has("runtime")) {
     auto r = top.map("runtime");
-    r.onlyKeys({"startup_deadline_s", "phase_deadline_s", "plan_deadline_s", "pacing_s", "restart_grace_s"});
-    s.runtime.startup_deadline_s = r.number("startup_deadline_s", 1, 3600, s.runtime.startup_deadline_s);
-    s.runtime.phase_deadline_s = r.number("phase_deadline_s", 0.5, 3600, s.runtime.phase_deadline_s);
-    s.runtime.plan_deadline_s = r.number("plan_deadline_s", 0.5, 3600, s.runtime.plan_deadline_s);
-    s.runtime.pacing_s = r.number("pacing_s", 0, 3600, s.runtime.pacing_s);
-    s.runtime.restart_grace_s = r.number("restart_grace_s", 0, 86400, s.runtime.restart_grace_s);
+    r.onlyKeys();
+    s.runtime.startup_deadline_s = r.number("startup_deadline_s");
+    s.runtime.phase_deadline_s = r.number("phase_deadline_s");
+    s.runtime.plan_deadline_s = r.number("plan_deadline_s");
+    s.runtime.pacing_s = r.number("pacing_s");
+    s.runtime.restart_grace_s = r.number("restart_grace_s");
   }
 
   if (top.has("mpc")) {
     auto m = top.map("mpc");
-    m.onlyKeys({"time_limit_s", "rel_gap", "threads", "frequency_margin", "capacity_margin", "verify_tolerance"});
-    s.mpc.time_limit_s = m.number("time_limit_s", 0.1, 3600, s.mpc.time_limit_s);
-    s.mpc.rel_gap = m.number("rel_gap", 0, 1, s.mpc.rel_gap);
-    s.mpc.threads = static_cast<int>(m.number("threads", 1, 64, s.mpc.threads));
-    s.mpc.frequency_margin = m.number("frequency_margin", 0, 0.9, s.mpc.frequency_margin);
-    s.mpc.capacity_margin = m.number("capacity_margin", 0, 0.9, s.mpc.capacity_margin);
-    s.mpc.verify_tolerance = m.number("verify_tolerance", 0, 0.5, s.mpc.verify_tolerance);
+    m.onlyKeys();
+    s.mpc.time_limit_s = m.number("time_limit_s");
+    s.mpc.rel_gap = m.number("rel_gap");
+    s.mpc.threads = static_cast<int>(m.number("threads"));
+    s.mpc.frequency_margin = m.number("frequency_margin");
+    s.mpc.capacity_margin = m.number("capacity_margin");
+    s.mpc.verify_tolerance = m.number("verify_tolerance");
   }
   if (s.controller == ControllerKind::kMpc && s.runtime.plan_deadline_s < s.mpc.time_limit_s + 5)
     top.fail(top.path("runtime"), "expected runtime.plan_deadline_s at least mpc.time_limit_s + 5 s");
