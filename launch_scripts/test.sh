@@ -8,7 +8,7 @@ usage() { sed -n '2,3p' "$0"; }
 # ctest runs the whole suite when given an option it does not know, so an option is
 # checked against the ones `ctest --help` lists (once ctest is there: set-up installs it).
 reject_unknown_options() {
-  command -v ctest > /dev/null || return 0
+  [[ $# -gt 0 ]] && command -v ctest > /dev/null || return 0
   local known arg name
   known=$(ctest --help | grep -E '^  -' | grep -oE '(^|[ ,])-{1,2}[A-Za-z][-A-Za-z0-9]*' | tr -d ' ,')
   for arg in "$@"; do
