@@ -20,6 +20,10 @@ int main(int argc, char** argv) {
   gei::runtime::NodeOptions node;
   auto* run = app.add_subcommand("run", "run the lockstep co-simulation");
   gei::runtime::addNodeOptions(*run, node);
+  gei::gridsim::GridSimFaults faults;
+  std::string crash_at;
+  run->add_flag("--resume", faults.resume, "go on from OUT/grid_sim.state after its last recorded step");
+  run->add_option("--crash-at", crash_at, "K:ranges, K:plan or K:operation: kill -9 itself once that clock is out");
   std::string houses_scenario;
   bool with_gei = false;
   auto* houses = app.add_subcommand("houses", "print the scenario's house ids, one per line");
@@ -29,6 +33,19 @@ int main(int argc, char** argv) {
   gei::powerflow::addPowerflowCommand(app, powerflow_exit_code);
   try {
     app.parse(argc, argv);
+    if (!crash_at.empty()) {
+      const auto colon = crash_at.find(':');
+      const std::string phase = colon == std::string::npos ? "" : crash_at.substr(colon + 1);
+      size_t used = 0;
+      try {
+        faults.crash_step = std::stoi(crash_at.substr(0, colon), &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      faults.crash_phase = phase == "ranges" ? 2 : phase == "plan" ? 3 : phase == "operation" ? 4 : 0;
+      if (used == 0 || used != colon || faults.crash_step < 0 || faults.crash_phase == 0)
+        throw CLI::ValidationError("--crash-at", "'" + crash_at + "': expected K:ranges, K:plan or K:operation with K >= 0");
+    }
   } catch (const CLI::ParseError& e) {
     return gei::commandLineExitCode(app, e);
   }
@@ -52,7 +69,7 @@ int main(int argc, char** argv) {
   auto log = gei::runtime::makeLogger("grid_sim", node.out_dir.empty() ? "" : node.out_dir + "/logs/grid_sim.log");
   return gei::runtime::runLogged(*log, [&]() -> int {
     auto scenario = gei::scenario::loadScenario(node.scenario_file);
-    gei::gridsim::GridSimApp sim(node, std::move(scenario), log);
+    gei::gridsim::GridSimApp sim(node, std::move(scenario), log, faults);
     return sim.run(stop);
   });
 }

@@ -12,9 +12,10 @@
 #   --kill WHO --kill-at-step K [--kill-phase P] [--restart-after S]   (repeatable)
 #                             kill -9 at step K (0-based) of WHO: house_ID before its range
 #                             (P = ranges, the default) or its operation (P = operation), or
-#                             the utility before its plan (P = plan), or the Discovery
-#                             Server (`discovery`) when step K begins; restarted S seconds
-#                             later (with --resume) when --restart-after is given
+#                             the utility before its plan (P = plan), grid_sim once the
+#                             clock of phase P (ranges, plan, operation) is out, or the
+#                             Discovery Server (`discovery`) when step K begins; restarted
+#                             S seconds later (with --resume) when --restart-after is given
 #   --restart-failed [N]      a house or utility process that dies is restarted with
 #                             --resume, at most N times (default 3); DIR/logs/restarts.log
 #                             says who and when
@@ -31,7 +32,7 @@
 # its PID. Exit code: 0 when every process ended well, else the first failure's code.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,30p' "$0"; }
+usage() { sed -n '2,33p' "$0"; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 [[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
 scenario="$1"; shift
@@ -75,12 +76,16 @@ done
 [[ "$discovery" == server || "$discovery" == simple ]] || { echo "run_scenario.sh: --discovery expects server or simple, got '$discovery'" >&2; exit 2; }
 bad() { echo "run_scenario.sh: $1" >&2; exit 2; }
 for who in "${!kill_step[@]}"; do
-  [[ "$who" =~ ^house_[0-9]+$ || "$who" == utility || "$who" == discovery ]] ||
-    bad "--kill expects house_<id>, utility or discovery (grid_sim has no restart yet), got '$who'"
+  [[ "$who" =~ ^house_[0-9]+$ || "$who" == utility || "$who" == grid_sim || "$who" == discovery ]] ||
+    bad "--kill expects house_<id>, utility, grid_sim or discovery, got '$who'"
   [[ "${kill_step[$who]}" =~ ^[0-9]+$ ]] || bad "--kill $who needs --kill-at-step K with K a step number (0-based), got '${kill_step[$who]}'"
   if [[ "$who" == discovery ]]; then
     [[ -z "${kill_phase[$who]:-}" ]] || bad "--kill discovery takes no --kill-phase (it is killed when step K begins)"
     [[ $secure -eq 0 && "$discovery" == server ]] || bad "--kill discovery needs the Discovery Server (not --secure or --discovery simple)"
+  elif [[ "$who" == grid_sim ]]; then
+    kill_phase[$who]="${kill_phase[$who]:-ranges}"
+    [[ "${kill_phase[$who]}" =~ ^(ranges|plan|operation)$ ]] ||
+      bad "--kill-phase for grid_sim expects ranges, plan or operation, got '${kill_phase[$who]}'"
   elif [[ "$who" == utility ]]; then
     kill_phase[$who]="${kill_phase[$who]:-plan}"
     [[ "${kill_phase[$who]}" == plan ]] || bad "--kill-phase for the utility expects plan, got '${kill_phase[$who]}'"
@@ -167,7 +172,7 @@ restart() {  # old pid, why
   echo "$(date -u +%H:%M:%S) $name restarted (${restarts_of[$name]}): $2; grid_sim had completed ${step:-0} steps" >> "$out/logs/restarts.log"
 }
 common=(--scenario "$scenario" --domain "$domain" --out "$out")
-start grid_sim "$bin/grid_sim" run "${common[@]}"
+start grid_sim "$bin/grid_sim" run "${common[@]}" $(crash_opt grid_sim)
 gs_pid=${pids[0]}
 fault=($(crash_opt utility))
 start utility "$bin/utility_controller" run "${common[@]}" ${controller:+--controller "$controller"} "${utility_opts[@]}" "${fault[@]}"
@@ -195,8 +200,22 @@ step_begun() {  # K
   if (( $1 == 0 )); then grep -q "all participants ready" "$out/logs/grid_sim.log" 2>/dev/null
   else grep -q "\] step $1/" "$out/logs/grid_sim.log" 2>/dev/null; fi
 }
+gs_done_rc=""
 if [[ ${#kill_restart[@]} -gt 0 || $restart_max -gt 0 || -n "${kill_step[discovery]+x}" ]]; then
-  while kill -0 "$gs_pid" 2>/dev/null; do
+  while true; do
+    if ! kill -0 "$gs_pid" 2>/dev/null; then
+      # grid_sim killed on purpose comes back with --resume; any other end is the run's end.
+      if [[ -n "${kill_restart[grid_sim]:-}" && ${restarts_of[grid_sim]:-0} -eq 0 ]]; then
+        wait "$gs_pid" 2>/dev/null; gs_done_rc=$?
+        if (( gs_done_rc != 0 )); then
+          sleep "${kill_restart[grid_sim]}"
+          restart "$gs_pid" "killed at step ${kill_step[grid_sim]} (${kill_phase[grid_sim]}), restarted after ${kill_restart[grid_sim]} s"
+          gs_pid=${pids[-1]}; gs_done_rc=""
+          continue
+        fi
+      fi
+      break
+    fi
     if [[ -n "${kill_step[discovery]+x}" && -z "$ds_killed_at" ]] && step_begun "${kill_step[discovery]}"; then
       kill -KILL "$ds_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null
       ds_killed_at=$SECONDS
@@ -229,7 +248,7 @@ if [[ ${#kill_restart[@]} -gt 0 || $restart_max -gt 0 || -n "${kill_step[discove
     sleep 0.2
   done
 fi
-wait "$gs_pid"; rc_gs=$?
+if [[ -n "$gs_done_rc" ]]; then rc_gs=$gs_done_rc; else wait "$gs_pid"; rc_gs=$?; fi
 rc=${failed_rc:-0}
 [[ $rc_gs -ne 0 ]] && { echo "run_scenario: grid_sim failed with exit code $rc_gs" >&2; rc=$rc_gs; }
 deadline=$((SECONDS + 30))

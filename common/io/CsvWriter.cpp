@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace gei::io {
@@ -11,6 +12,30 @@ CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& he
   if (!out_) throw std::runtime_error("cannot write " + path);
   for (const auto& h : header) *this << h;
   endRow();
+}
+
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& header, int through_step) : path_(path) {
+  std::string head;
+  for (const auto& h : header) head += (head.empty() ? "" : ",") + h;
+  std::vector<std::string> kept;
+  {
+    std::ifstream in(path);
+    std::string line;
+    if (in && std::getline(in, line)) {
+      if (line != head) throw std::runtime_error(path + ": its header is not '" + head + "'; cannot resume it");
+      while (std::getline(in, line)) {
+        if (line.empty()) continue;
+        char* end = nullptr;
+        const long step = std::strtol(line.c_str(), &end, 10);
+        if (end != line.c_str() && step <= through_step) kept.push_back(line);
+      }
+    }
+  }
+  out_.open(path, std::ios::trunc);
+  if (!out_) throw std::runtime_error("cannot write " + path);
+  out_ << head << "\n";
+  for (const auto& l : kept) out_ << l << "\n";
+  out_.flush();
 }
 
 void CsvWriter::sep() {

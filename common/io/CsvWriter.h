@@ -11,6 +11,10 @@ namespace gei::io {
 class CsvWriter {
  public:
   CsvWriter(const std::string& path, const std::vector<std::string>& header);
+  // Appends to a file a resumed run wrote before: its rows of steps after `through_step`
+  // (first column) are dropped first, so that the steps done again are not there twice.
+  // Throws std::runtime_error when the file's header is not `header`.
+  CsvWriter(const std::string& path, const std::vector<std::string>& header, int through_step);
   CsvWriter& operator<<(const std::string& v);
   CsvWriter& operator<<(const char* v) { return *this << std::string(v); }
   CsvWriter& operator<<(double v);

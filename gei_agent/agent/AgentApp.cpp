@@ -11,6 +11,8 @@
 #include <mutex>
 #include <optional>
 
+#include <unistd.h>
+
 #include "common/core/Error.h"
 #include "common/core/ExitCode.h"
 #include "common/dds/ClockPartitions.h"
@@ -367,7 +369,9 @@ int AgentApp::run(const std::atomic<bool>& stop) {
   HouseLoop loop(scenario_, house_id_, *house_, *log_, range_out, meter_out, done_out, options_.out_dir, faults_);
 
   const std::string kind = house_->hasGei() ? "gei" : "passive";
-  done_out.write(-1, 0, true, loop.startNote().empty() ? kind : kind + "; " + loop.startNote());
+  // The pid makes each process's "ready" its own: a resumed grid_sim tells a restart from history.
+  const std::string ready = kind + "; pid " + std::to_string(::getpid());
+  done_out.write(-1, 0, true, loop.startNote().empty() ? ready : ready + "; " + loop.startNote());
 
   // Runs `f` on the loop unless the run is over; wakes this thread when it decides the end.
   auto feed = [&](auto&& f) {

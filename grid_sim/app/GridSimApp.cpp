@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -17,6 +18,8 @@
 #include "common/lockstep/StepBarrier.h"
 #include "common/scenario/ScenarioLoader.h"
 #include "common/profiles/DayProfiles.h"
+#include "common/core/Error.h"
+#include "grid_sim/app/GridSimCheckpoint.h"
 #include "grid_sim/app/Recorder.h"
 #include "grid_sim/app/RunSummary.h"
 #include "common/io/CsvWriter.h"
@@ -35,36 +38,6 @@ namespace {
 std::string houseName(int id) { return "house_" + std::to_string(id); }
 const std::string kUtility = "utility";
 
-// The run's physics figures for summary.json, accumulated step by step.
-struct PhysicsSummary {
-  double max_rocof_hz_s = 0, min_frequency_hz = 60, max_qss_deviation_hz = 0;
-  double v_min_pu = 0, v_max_pu = 0, max_nadir_diff_hz = 0, max_rocof_diff_hz_s = 0;
-  bool any_voltage = false;
-  physics::ViolationCounts violations;
-  std::optional<SimSeconds> merged_at;
-  std::vector<std::string> ac_failures;
-
-  void add(int k, SimSeconds t, const physics::StepPhysics& r) {
-    violations += r.violations;
-    if (!r.ac_converged) ac_failures.push_back("step " + std::to_string(k) + ": " + r.ac_message);
-    if (!r.voltages.empty()) {
-      v_min_pu = any_voltage ? std::min(v_min_pu, r.v_min_pu) : r.v_min_pu;
-      v_max_pu = any_voltage ? std::max(v_max_pu, r.v_max_pu) : r.v_max_pu;
-      any_voltage = true;
-    }
-    for (size_t i = 0; i < r.gfms.size(); ++i) {
-      const auto& g = r.gfms[i];
-      max_rocof_hz_s = std::max(max_rocof_hz_s, std::abs(g.sim_rocof_hz_s));
-      min_frequency_hz = std::min(min_frequency_hz, g.f_min_hz);
-      max_qss_deviation_hz = std::max(max_qss_deviation_hz, std::abs(g.sim_qss_hz - 60.0));
-      max_nadir_diff_hz = std::max(max_nadir_diff_hz, std::abs(g.sim_nadir_hz - g.pred_nadir_hz));
-      max_rocof_diff_hz_s = std::max(max_rocof_diff_hz_s, std::abs(g.sim_rocof_hz_s - g.pred_rocof_hz_s));
-      for (size_t j = 0; j < i && !merged_at; ++j)
-        if (r.gfms[j].island == g.island) merged_at = t;
-    }
-  }
-};
-
 int houseOf(const std::string& participant) {
   if (participant.rfind("house_", 0) != 0) return -1;
   try {
@@ -76,8 +49,8 @@ int houseOf(const std::string& participant) {
 }  // namespace
 
 GridSimApp::GridSimApp(const runtime::NodeOptions& options, scenario::Scenario scenario,
-                       std::shared_ptr<spdlog::logger> log)
-    : options_(options), scenario_(std::move(scenario)), log_(std::move(log)) {}
+                       std::shared_ptr<spdlog::logger> log, GridSimFaults faults)
+    : options_(options), scenario_(std::move(scenario)), log_(std::move(log)), faults_(faults) {}
 
 int GridSimApp::run(const std::atomic<bool>& stop) {
   const auto wall_start = steady_clock::now();
@@ -110,25 +83,56 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   plan_in.reader().setGate(plan_gate);
   dispatch_in.reader().setGate(dispatch_gate);
 
-  Recorder recorder(options_.out_dir.empty() ? "results" : options_.out_dir, s);
+  const std::string out_dir = options_.out_dir.empty() ? std::string("results") : options_.out_dir;
+  const std::string state_path = out_dir + "/grid_sim.state";
   RunSummary summary(s);
   Topology topology(s);
   auto physics = physics::FeederPhysics::fromScenario(s);
-  PhysicsSummary phys_sum;
-  io::CsvWriter freq_csv((options_.out_dir.empty() ? std::string("results") : options_.out_dir) + "/frequency_check.csv",
-                         {"step", "time", "gfm", "island", "tg_tied", "dp_kw", "shift_step_hz", "sim_nadir_hz", "pred_nadir_hz",
-                          "sim_rocof_hz_s", "pred_rocof_hz_s", "sim_qss_hz", "pred_qss_hz", "planned_dp_kw"});
-  double physics_s = 0;
-  double steps_wall_s = 0;  // every step from its GridState to its record (pacing excluded)
+  // Everything carried from step to step (RunState.h); a resumed grid_sim takes it, the
+  // topology, the physics and the summary so far from its checkpoint.
+  RunState st;
+  if (faults_.resume) {
+    auto cp = loadCheckpoint(state_path);
+    if (cp.run.completed_step >= s.steps() - 1)
+      throw InputError(state_path + ": the run it belongs to was complete (step " + std::to_string(cp.run.completed_step) +
+                       "); nothing to resume");
+    topology.setState(cp.topology);
+    physics.setState(std::move(cp.physics));
+    summary.setState(cp.summary);
+    st = std::move(cp.run);
+    log_->info("resuming run {} after step {} from {}", st.run_id, st.completed_step, state_path);
+    summary.restarted("grid_sim", st.completed_step + 1, "resumed after step " + std::to_string(st.completed_step));
+  } else {
+    st.run_id = (std::uint64_t{std::random_device{}()} << 32) ^ std::random_device{}();
+    st.f_shift.assign(s.gfms.size(), 0.0);
+    // The MPC's planned output per GFM this step (NaN without one): its planned step against
+    // the output GridState reported, beside the realized one in frequency_check.csv.
+    st.planned_p_kw.assign(s.gfms.size(), std::nan(""));
+    // The plan's GFL PV set points (curtailment caps), kW; none until a plan says so.
+    st.pv_cap_kw.assign(s.pvs.size(), std::numeric_limits<double>::infinity());
+    st.switches_before.assign(s.switches.size(), false);
+  }
+  const std::optional<int> resume_through = faults_.resume ? std::optional<int>(st.completed_step) : std::nullopt;
+  Recorder recorder(out_dir, s, resume_through);
+  const std::vector<std::string> freq_header = {"step", "time", "gfm", "island", "tg_tied", "dp_kw", "shift_step_hz", "sim_nadir_hz",
+                                                "pred_nadir_hz", "sim_rocof_hz_s", "pred_rocof_hz_s", "sim_qss_hz", "pred_qss_hz",
+                                                "planned_dp_kw"};
+  auto freq_csv_ptr = resume_through ? std::make_unique<io::CsvWriter>(out_dir + "/frequency_check.csv", freq_header, *resume_through)
+                                     : std::make_unique<io::CsvWriter>(out_dir + "/frequency_check.csv", freq_header);
+  io::CsvWriter& freq_csv = *freq_csv_ptr;
+  auto& phys_sum = st.phys_sum;
+  auto& physics_s = st.physics_s;
+  auto& steps_wall_s = st.steps_wall_s;  // every step from its GridState to its record (pacing excluded)
 
-  std::set<int> absent;         // houses declared missing at a barrier deadline
+  auto& absent = st.absent;     // houses declared missing at a barrier deadline
   std::set<int> returning;      // absent houses that said they are back: present from the next step
-  std::map<int, double> last_p_kw;  // each house's last reading, for the energy an absence cost
-  int current_step = -1;        // samples of earlier steps come too late to count
-  bool started = false;         // past the start-up: a "ready" is a restart
+  auto& last_p_kw = st.last_p_kw;
+  auto& last_hello = st.last_hello;
+  int current_step = faults_.resume ? st.completed_step : -1;  // samples of earlier steps come too late to count
+  bool started = faults_.resume;  // past the start-up: a "ready" is a restart
   // A house's checkpoint names the run it belongs to (a restarted house goes on only in it).
-  const std::uint64_t run_id = (std::uint64_t{std::random_device{}()} << 32) ^ std::random_device{}();
-  bool utility_alive = true;
+  const std::uint64_t run_id = st.run_id;
+  auto& utility_alive = st.utility_alive;
   std::map<int, StepRecord> records;  // by step
   StepBarrier barrier;
 
@@ -142,6 +146,12 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     auto done = done_in.takeAll();
     for (auto& d : house_done_in.takeAll()) done.push_back(std::move(d));
     for (auto& d : done) {
+      if (d.phase() == 0 && d.step() < 0) {
+        // A "ready" seen before (the DDS history a resumed grid_sim gets) is no news.
+        auto& seen = last_hello[d.participant()];
+        if (seen == d.note()) continue;
+        seen = d.note();
+      }
       if (const int id = houseOf(d.participant()); id >= 0 && d.phase() == 0 && started) {
         // A house that says "ready" mid-run was restarted; "back" (or ready) from an
         // absent one: it is present again from the next step.
@@ -235,6 +245,13 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     }
     return false;
   };
+  // Fault injection (--crash-at): kill -9 of itself once the phase's clock is out.
+  const auto crashAt = [&](int k, int phase) {
+    if (k != faults_.crash_step || phase != faults_.crash_phase) return;
+    log_->warn("step {} phase {}: --crash-at: killing itself", k, phase);
+    log_->flush();
+    std::raise(SIGKILL);
+  };
   auto publishClock = [&](int k, int phase) {
     SimClock c;
     c.step(k);
@@ -250,46 +267,52 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     if (k >= 0) record(k).clocks.push_back(c);
   };
 
-  // Start-up: every participant says it is ready (its entities exist).
-  std::vector<std::string> everyone = liveHouses();
-  everyone.push_back(kUtility);
-  log_->info("waiting for {} participants (deadline {:.0f} s)", everyone.size(), s.runtime.startup_deadline_s);
-  const auto t_start = steady_clock::now();
-  if (!await(-1, 0, everyone, lockstep::Completion::kStepDone, s.runtime.startup_deadline_s)) return kExitInterrupted;
-  const double startup_s = duration<double>(steady_clock::now() - t_start).count();
-  log_->info("all participants ready after {:.2f} s ({} absent)", startup_s, absent.size());
+  // Start-up: every participant says it is ready (its entities exist). A resumed grid_sim
+  // finds them running: the step it re-opens waits for them at its barrier deadlines.
+  auto& startup_s = st.startup_s;
+  if (!faults_.resume) {
+    std::vector<std::string> everyone = liveHouses();
+    everyone.push_back(kUtility);
+    log_->info("waiting for {} participants (deadline {:.0f} s)", everyone.size(), s.runtime.startup_deadline_s);
+    const auto t_start = steady_clock::now();
+    if (!await(-1, 0, everyone, lockstep::Completion::kStepDone, s.runtime.startup_deadline_s)) return kExitInterrupted;
+    startup_s = duration<double>(steady_clock::now() - t_start).count();
+    log_->info("all participants ready after {:.2f} s ({} absent)", startup_s, absent.size());
+  }
   started = true;
   returning.clear();
 
-  std::vector<double> f_shift(s.gfms.size(), 0.0);
-  nlohmann::json gfm_trips = nlohmann::json::array();  // {gfm, step, time out of service}
-  nlohmann::json sync_closes_done = nlohmann::json::array();  // the synchronizer's closes
-  // The MPC's planned output per GFM this step (NaN without one): its planned step against
-  // the output GridState reported, beside the realized one in frequency_check.csv.
-  std::vector<double> planned_p_kw(s.gfms.size(), std::nan(""));
-  // The plan's GFL PV set points (curtailment caps), kW; none until a plan says so.
-  std::vector<double> pv_cap_kw(s.pvs.size(), std::numeric_limits<double>::infinity());
-  double net_served_kwh = 0;
-  std::vector<double> plan_solve_s, plan_gap;  // the utility's solver, per step
-  int plan_repairs = 0, plan_fallbacks = 0;
-  double phase_s[5] = {0, 0, 0, 0, 0};
-  std::string policy;
+  auto& f_shift = st.f_shift;
+  auto& gfm_trips = st.gfm_trips;                // {gfm, step, time out of service}
+  auto& sync_closes_done = st.sync_closes_done;  // the synchronizer's closes
+  auto& planned_p_kw = st.planned_p_kw;
+  auto& pv_cap_kw = st.pv_cap_kw;
+  auto& net_served_kwh = st.net_served_kwh;
+  auto& plan_solve_s = st.plan_solve_s;  // the utility's solver, per step
+  auto& plan_gap = st.plan_gap;
+  auto& plan_repairs = st.plan_repairs;
+  auto& plan_fallbacks = st.plan_fallbacks;
+  auto& phase_s = st.phase_s;
+  auto& policy = st.policy;
   const auto sync_check = [&](int i) { return physics.syncCheck(i, topology); };
   std::vector<std::string> sync_closes;  // SSW closes left to the synchronizer this step
   // Samples on a house's topic under another house's id (dropped by the readers).
+  // (with what was counted before a resume)
+  const int foreign_before = st.foreign_seen, second_utility_before = st.second_utility_seen;
   const auto foreignSamples = [&] {
-    return meter_in.reader().foreignSamples() + range_in.reader().foreignSamples() +
+    return foreign_before + meter_in.reader().foreignSamples() + range_in.reader().foreignSamples() +
            house_done_in.reader().foreignSamples() + dispatch_in.reader().foreignSamples();
   };
-  int foreign_seen = 0;
-  int second_utility_seen = 0;
+  const auto secondUtilitySamples = [&] { return second_utility_before + plan_gate->refused() + dispatch_gate->refused(); };
+  auto& foreign_seen = st.foreign_seen;
+  auto& second_utility_seen = st.second_utility_seen;
   // GridEvents: what changed since the last step, and the running totals.
-  std::vector<bool> switches_before(s.switches.size(), false);
-  bool tg_before = false;
-  std::set<int> absent_before;
-  double restored_so_far_kwh = 0;
-  int refused_so_far = 0;
-  for (int k = 0; k < s.steps() && !stop.load(); ++k) {
+  auto& switches_before = st.switches_before;
+  auto& tg_before = st.tg_before;
+  auto& absent_before = st.absent_before;
+  auto& restored_so_far_kwh = st.restored_so_far_kwh;
+  auto& refused_so_far = st.refused_so_far;
+  for (int k = st.completed_step + 1; k < s.steps() && !stop.load(); ++k) {
     const auto t_step = steady_clock::now();
     const auto t_k = s.stepTime(k);
     current_step = k;
@@ -360,12 +383,14 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     // 2. Ranges.
     auto tp = steady_clock::now();
     publishClock(k, 2);
+    crashAt(k, 2);
     if (!await(k, 2, liveHouses(), lockstep::Completion::kSample, s.runtime.phase_deadline_s)) break;
     phase_s[2] += duration<double>(steady_clock::now() - tp).count();
 
     // 3. Plan.
     tp = steady_clock::now();
     publishClock(k, 3);
+    crashAt(k, 3);
     if (utility_alive && !await(k, 3, {kUtility}, lockstep::Completion::kStepDoneAndSample, s.runtime.plan_deadline_s)) break;
     phase_s[3] += duration<double>(steady_clock::now() - tp).count();
     if (rec.plan) {
@@ -426,6 +451,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     }
 
     publishClock(k, 4);
+    crashAt(k, 4);
     if (!await(k, 4, liveHouses(), lockstep::Completion::kSample, s.runtime.phase_deadline_s)) break;
     phase_s[4] += duration<double>(steady_clock::now() - tp).count();
 
@@ -489,7 +515,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     for (size_t b = 0; b < blocks.size(); ++b) blocks[b] = topology.blockEnergized(static_cast<int>(b));
     for (size_t i = 0; i < switches.size(); ++i) switches[i] = topology.switchClosed(static_cast<int>(i));
     summary.step(k, blocks, switches, topology.tgConnected(), static_cast<int>(served.size()), served_kwh);
-    if (const int n = plan_gate->refused() + dispatch_gate->refused(); n > second_utility_seen) {
+    if (const int n = secondUtilitySamples(); n > second_utility_seen) {
       log_->warn("step {}: {} samples from a second utility refused (participant {}): one utility at a time", k,
                  n - second_utility_seen, plan_gate->refused() > 0 ? plan_gate->lastRefused() : dispatch_gate->lastRefused());
       second_utility_seen = n;
@@ -566,6 +592,12 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
                formatClock(t_k), std::count(blocks.begin(), blocks.end(), true), served.size(), served_kwh);
     records.erase(k);
     steps_wall_s += duration<double>(steady_clock::now() - t_step).count();
+    st.completed_step = k;
+    try {
+      saveCheckpoint(state_path, {st, topology.state(), physics.state(), summary.state()});
+    } catch (const InputError& e) {
+      log_->error("step {}: the checkpoint was not saved ({})", k, e.what());
+    }
     if (s.runtime.pacing_s > 0) {
       const auto until = tp + duration_cast<steady_clock::duration>(duration<double>(s.runtime.pacing_s));
       while (steady_clock::now() < until && !stop.load()) std::this_thread::sleep_for(milliseconds(50));
@@ -580,7 +612,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   summary.extra()["gfm_trips"] = gfm_trips;
   summary.extra()["synchronized_closes"] = sync_closes_done;
   summary.extra()["foreign_key_samples"] = foreignSamples();
-  summary.extra()["second_utility_samples"] = plan_gate->refused() + dispatch_gate->refused();
+  summary.extra()["second_utility_samples"] = secondUtilitySamples();
   if (policy == "mpc" && !plan_solve_s.empty()) {
     // Solver wall time is not reproducible run to run; it sits with the MPC's figures.
     auto sorted = plan_solve_s;

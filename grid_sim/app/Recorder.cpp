@@ -7,7 +7,8 @@
 
 namespace gei::gridsim {
 
-Recorder::Recorder(const std::string& dir, const scenario::Scenario& s) : dir_(dir), s_(s) {
+Recorder::Recorder(const std::string& dir, const scenario::Scenario& s, std::optional<int> resume_through)
+    : dir_(dir), s_(s), resume_through_(resume_through) {
   std::filesystem::create_directories(dir);
   csv_["clock"] = open("SimClock.csv", {"step", "time", "phase", "dt_s", "horizon", "total_steps", "absent_houses"});
   csv_["grid"] = open("GridState.csv", {"step", "time", "tg_available", "tg_connected", "served_houses"});
@@ -38,6 +39,7 @@ void Recorder::recordEvents(const gei::msg::GridEvents& e) {
 }
 
 std::unique_ptr<io::CsvWriter> Recorder::open(const std::string& file, const std::vector<std::string>& header) {
+  if (resume_through_) return std::make_unique<io::CsvWriter>(dir_ + "/" + file, header, *resume_through_);
   return std::make_unique<io::CsvWriter>(dir_ + "/" + file, header);
 }
 

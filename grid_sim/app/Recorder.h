@@ -30,7 +30,8 @@ struct StepRecord {
 
 class Recorder {
  public:
-  Recorder(const std::string& dir, const scenario::Scenario& s);
+  // resume_through >= -1: a resumed run; each file keeps its rows through that step.
+  Recorder(const std::string& dir, const scenario::Scenario& s, std::optional<int> resume_through = std::nullopt);
   void record(const StepRecord& r);
   // The houses.csv summary line per house and step (issue: experiments).
   void recordHouses(const StepRecord& r, const std::vector<int>& gei_houses,
@@ -42,6 +43,7 @@ class Recorder {
   std::unique_ptr<io::CsvWriter> open(const std::string& file, const std::vector<std::string>& header);
   std::string dir_;
   const scenario::Scenario& s_;
+  std::optional<int> resume_through_;
   std::map<std::string, std::unique_ptr<io::CsvWriter>> csv_;
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <stdexcept>
 
 #include "common/scenario/ScenarioLoader.h"
 
@@ -86,6 +87,40 @@ void RunSummary::write(const std::string& path, double wall_s) const {
   for (const auto& [key, value] : extra_.items()) j[key] = value;
   j["wall_s"] = std::round(wall_s * 100.0) / 100.0;
   std::ofstream(path) << j.dump(2) << "\n";
+}
+
+nlohmann::json RunSummary::state() const {
+  using nlohmann::json;
+  auto steps = [](const std::vector<std::optional<int>>& v) {
+    json a = json::array();
+    for (const auto& k : v) a.push_back(k ? json(*k) : json(nullptr));
+    return a;
+  };
+  json absences = json::array();
+  for (const auto& a : absences_)
+    absences.push_back({a.house, a.since, a.until ? json(*a.until) : json(nullptr), a.reason, a.energized_steps,
+                        a.unserved_kwh_estimate});
+  return {{"block_at", steps(block_at_)}, {"switch_at", steps(switch_at_)},
+          {"tg_at", tg_at_ ? json(*tg_at_) : json(nullptr)}, {"houses_restored", houses_restored_},
+          {"restored_kwh", restored_kwh_}, {"absences", absences}, {"refused", refused_}, {"restarts", restarts_}};
+}
+
+void RunSummary::setState(const nlohmann::json& j) {
+  auto steps = [](const nlohmann::json& a, std::vector<std::optional<int>>& v) {
+    if (a.size() != v.size()) throw std::invalid_argument("summary state: the scenario's block or switch count differs");
+    for (size_t i = 0; i < v.size(); ++i) v[i] = a[i].is_null() ? std::nullopt : std::optional<int>(a[i].get<int>());
+  };
+  steps(j.at("block_at"), block_at_);
+  steps(j.at("switch_at"), switch_at_);
+  tg_at_ = j.at("tg_at").is_null() ? std::nullopt : std::optional<int>(j.at("tg_at").get<int>());
+  j.at("houses_restored").get_to(houses_restored_);
+  j.at("restored_kwh").get_to(restored_kwh_);
+  absences_.clear();
+  for (const auto& a : j.at("absences"))
+    absences_.push_back({a[0].get<int>(), a[1].get<int>(), a[2].is_null() ? std::nullopt : std::optional<int>(a[2].get<int>()),
+                         a[3].get<std::string>(), a[4].get<int>(), a[5].get<double>()});
+  j.at("refused").get_to(refused_);
+  restarts_ = j.at("restarts");
 }
 
 }  // namespace gei::gridsim

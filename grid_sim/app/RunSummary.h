@@ -29,6 +29,9 @@ class RunSummary {
   // Everything else (later issues add fields); written as given.
   nlohmann::json& extra() { return extra_; }
   void write(const std::string& path, double wall_s) const;
+  // What has been summed so far, for grid_sim's checkpoint (extra() is filled at the end).
+  nlohmann::json state() const;
+  void setState(const nlohmann::json& j);
 
  private:
   const scenario::Scenario& s_;

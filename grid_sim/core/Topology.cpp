@@ -1,5 +1,7 @@
 #include "grid_sim/core/Topology.h"
 
+#include <stdexcept>
+
 #include <numeric>
 
 namespace gei::gridsim {
@@ -135,6 +137,18 @@ void Topology::recompute() {
     const auto* h = s_.house(*it);
     it = h != nullptr && island_[h->block] < 0 ? served_.erase(it) : std::next(it);
   }
+}
+
+void Topology::setState(const State& st) {
+  if (st.closed.size() != closed_.size() || st.tripped.size() != tripped_.size())
+    throw std::invalid_argument("topology state: " + std::to_string(st.closed.size()) + " switches and " +
+                                std::to_string(st.tripped.size()) + " GFMs, the scenario has " +
+                                std::to_string(closed_.size()) + " and " + std::to_string(tripped_.size()));
+  closed_ = st.closed;
+  tripped_ = st.tripped;
+  served_ = st.served;
+  tg_available_ = st.tg_available;
+  recompute();
 }
 
 }  // namespace gei::gridsim

@@ -51,6 +51,16 @@ class Topology {
   // The feeder is tied to an available TG through a closed switch.
   bool tgConnected() const;
   bool houseServed(int id) const { return served_.count(id) > 0; }
+
+  // What a resumed grid_sim restores: islands follow from it.
+  struct State {
+    std::vector<bool> closed, tripped;
+    std::set<int> served;
+    bool tg_available = false;
+  };
+  State state() const { return {closed_, tripped_, served_, tg_available_}; }
+  // Throws std::invalid_argument when the sizes are not the scenario's.
+  void setState(const State& st);
   std::vector<int> servedHouses() const { return {served_.begin(), served_.end()}; }
   const scenario::Scenario& scenario() const { return s_; }
 

@@ -1,5 +1,7 @@
 #include "grid_sim/physics/FeederPhysics.h"
 
+#include <stdexcept>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -697,6 +699,17 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
   }
   last_ = std::move(out);
   return last_;
+}
+
+void FeederPhysics::setState(State st) {
+  if (st.gfms.size() != gfm_.size())
+    throw std::invalid_argument("physics state: " + std::to_string(st.gfms.size()) + " GFMs, the scenario has " +
+                                std::to_string(gfm_.size()));
+  gfm_ = std::move(st.gfms);
+  last_v_ = std::move(st.last_v);
+  last_ = std::move(st.last);
+  ac_failures_ = st.ac_failures;
+  pending_.reset();
 }
 
 }  // namespace gei::physics

@@ -171,7 +171,6 @@ class FeederPhysics {
   // The island frequency a GFM is at now (end of the last interval).
   double frequencyHz(int gfm) const { return gfm_[gfm].f_hz; }
 
- private:
   // What a GFM carries from one interval to the next.
   struct GfmCarry {
     double f_hz = 60;
@@ -183,6 +182,19 @@ class FeederPhysics {
     int group = -1;  // lowest GFM index of its island last interval (-1: not yet run)
     bool tg_tied = false;
   };
+  // Everything the next interval starts from, for a resumed grid_sim (the network itself
+  // is set up again from the topology and the step's inputs).
+  struct State {
+    std::vector<GfmCarry> gfms;
+    std::map<std::pair<std::string, int>, std::pair<double, double>> last_v;
+    StepPhysics last;
+    int ac_failures = 0;
+  };
+  State state() const { return {gfm_, last_v_, last_, ac_failures_}; }
+  // Throws std::invalid_argument when the GFM count is not the scenario's.
+  void setState(State st);
+
+ private:
   struct SideView {
     double f_hz = 60, v_pu = 1, angle_deg = 0;
   };

@@ -2,7 +2,7 @@
 """A house that crashes and comes back (issue: any process can crash and come back).
 
 Usage: restart.py TEST. Each test runs the five-house scenario for 6 steps, paced so that
-a kill lands in a known step, over real DDS on its own domain ids (150-169).
+a kill lands in a known step, over real DDS on its own domain ids (150-179).
 """
 import json
 import pathlib
@@ -220,9 +220,42 @@ def test_discovery_restart():
     print(f"PASS discovery restart ({len(files)} CSV files as without the faults)")
 
 
+def grid_sim_restart(phase, domains):
+    sc = variant(PACED, f"grid_sim_{phase}")
+    clean = run(sc, domains[0])
+    r = run(sc, domains[1], "--kill", "grid_sim", "--kill-at-step", "2", "--kill-phase", phase, "--restart-after", "1")
+    rs = restarts(r)
+    check(len(rs) == 1 and rs[0]["who"] == "grid_sim" and rs[0]["said"] == "resumed after step 1",
+          f"one restart of grid_sim, resumed after step 1: {rs}")
+    check(summary(r)["absent_houses"] == [], f"no house absent: {summary(r)['absent_houses']}")
+    check("killed at step 2" in (r / "logs/restarts.log").read_text(), "restarts.log names it")
+    check_rows_unique(r)
+    for h in (38, 50, 59, 90, 99):
+        check(private_log(r, h) == private_log(clean, h), f"house {h} lived every step once: its private log as without the crash")
+    files = same_apart_from_restarts(clean, r)
+    print(f"PASS grid_sim restart in {phase} ({len(files)} CSV files and summary.json as without the crash)")
+
+
+def test_grid_sim_restart_ranges():
+    """grid_sim killed once step 2's range clock is out, resumed 1 s later: the fault-free files."""
+    grid_sim_restart("ranges", (170, 171))
+
+
+def test_grid_sim_restart_plan():
+    """grid_sim killed once step 2's plan clock is out: the fault-free files."""
+    grid_sim_restart("plan", (172, 173))
+
+
+def test_grid_sim_restart_operation():
+    """grid_sim killed once step 2's operation clock is out (the houses operate without it):
+    the fault-free files, no step lived twice."""
+    grid_sim_restart("operation", (174, 175))
+
+
 def test_bad_options():
     """Fault options with bad values are refused with exit 2 and a message naming them."""
-    cases = [(["--kill", "grid_sim", "--kill-at-step", "1"], "--kill expects house_<id>, utility or discovery"),
+    cases = [(["--kill", "bogus", "--kill-at-step", "1"], "--kill expects house_<id>, utility, grid_sim or discovery"),
+             (["--kill", "grid_sim", "--kill-at-step", "1", "--kill-phase", "x"], "--kill-phase for grid_sim expects"),
              (["--kill", "discovery", "--kill-at-step", "1", "--secure"], "--kill discovery needs the Discovery Server"),
              (["--kill", "house_59"], "--kill-at-step"),
              (["--kill", "house_59", "--kill-at-step", "1", "--kill-phase", "plan"], "--kill-phase for a house expects"),

@@ -7,6 +7,8 @@
 #include <optional>
 #include <set>
 
+#include <unistd.h>
+
 #include "common/core/Error.h"
 #include "common/core/ExitCode.h"
 #include "common/dds/ClockPartitions.h"
@@ -106,7 +108,8 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       start_note = "; checkpoint unreadable: starting new";
     }
   }
-  done_out.write(-1, 0, true, policy_name_ + start_note);
+  // The pid makes each process's "ready" its own: a resumed grid_sim tells a restart from history.
+  done_out.write(-1, 0, true, policy_name_ + "; pid " + std::to_string(::getpid()) + start_note);
 
   std::map<int, GridState> grid_by_step;
   std::map<int, std::map<int, state::FlexRange>> ranges_by_step;
