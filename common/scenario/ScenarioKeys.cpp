@@ -106,9 +106,10 @@ std::string scenarioReferenceMarkdown() {
       "     takes its keys, ranges and defaults from (common/scenario/ScenarioKeys.h); the test\n"
       "     scenario_reference fails when this file differs from it. -->\n\n"
       "A scenario is one YAML file; `data/scenarios/ieee123_blackstart.yaml` is the default run's. A key\n"
-      "that is not listed here is an error, and every error names the file, the line, the key and what\n"
-      "was expected. Paths are relative to the scenario file; times are clock times of the scenario day.\n"
-      "A number outside its allowed range (inclusive) is an error.\n";
+      "that is not listed here is an error, and so is a number outside its allowed range (inclusive);\n"
+      "every error names the file, the key and what was expected, and the line when it is one key's.\n"
+      "Paths are relative to the scenario file; times are clock times of the scenario day. Every\n"
+      "process stops with exit code 2 on a bad scenario.\n";
   for (const auto section : sectionsInOrder()) md += "\n## " + heading(section) + "\n\n" + sectionTable(section);
   md += "\n## Between keys\n\n";
   md += kBetweenKeys;
