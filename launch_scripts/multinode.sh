@@ -32,6 +32,7 @@ usage() { sed -n '2,29p' "$0"; }
 die() { echo "multinode.sh: $*" >&2; exit 2; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
+[[ "$1" != -* ]] || { echo "multinode.sh: unknown option '$1' (the SCENARIO file comes first)" >&2; usage >&2; exit 2; }
 scenario="$1"; shift
 nodes=3; out=""; node_map=""; controller=""; bin="$root/build/bin"; utility_opts=(); subnet=""
 cut_node=""; cut_at=""; cut_steps=1; loss_node=""; loss_pct=""; rate_node=""; rate_kbit=""; secure=0

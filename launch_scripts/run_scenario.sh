@@ -35,6 +35,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() { sed -n '2,33p' "$0"; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 [[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
+[[ "$1" != -* ]] || { echo "run_scenario.sh: unknown option '$1' (the SCENARIO file comes first)" >&2; usage >&2; exit 2; }
 scenario="$1"; shift
 out=""; controller=""; domain=$(( ($$ % 200) + 20 )); discovery=server; ds_port=""
 bin="$root/build/bin"; skip_house=""; kill_house=""; kill_after=""; utility_opts=(); secure=0; security_dir=""

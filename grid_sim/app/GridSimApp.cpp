@@ -182,6 +182,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
       barrier.sample(houseName(m.house_id()), m.step(), 4);
     }
     for (auto& p : plan_in.takeAll()) {
+      if (p.step() < current_step) continue;  // history a resumed grid_sim gets
       record(p.step()).plan = p;
       barrier.sample(kUtility, p.step(), 3);
     }

@@ -26,10 +26,6 @@ EXCLUDED = {
     # An option it does not know is passed on to run_scenario.sh, which refuses it, but
     # only after set-up (a build) and the results folder: not a call to make in a test.
     "demo.sh": {"unknown": "unknown options go on to run_scenario.sh after set-up"},
-    # The first argument is the scenario file, so UNKNOWN is taken for one; both exit 2
-    # saying "--out DIR is required" (an unknown option after the scenario is named).
-    "run_scenario.sh": {"named": "the first argument is SCENARIO"},
-    "multinode.sh": {"named": "the first argument is SCENARIO"},
 }
 
 
