@@ -9,6 +9,7 @@
 #include "common/core/Error.h"
 #include "common/core/CommandLine.h"
 #include "common/core/ExitCode.h"
+#include "common/runtime/CrashAt.h"
 #include "common/runtime/Node.h"
 #include "common/scenario/ScenarioLoader.h"
 #include "grid_sim/app/GridSimApp.h"
@@ -34,17 +35,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     if (!crash_at.empty()) {
-      const auto colon = crash_at.find(':');
-      const std::string phase = colon == std::string::npos ? "" : crash_at.substr(colon + 1);
-      size_t used = 0;
-      try {
-        faults.crash_step = std::stoi(crash_at.substr(0, colon), &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      faults.crash_phase = phase == "ranges" ? 2 : phase == "plan" ? 3 : phase == "operation" ? 4 : 0;
-      if (used == 0 || used != colon || faults.crash_step < 0 || faults.crash_phase == 0)
-        throw CLI::ValidationError("--crash-at", "'" + crash_at + "': expected K:ranges, K:plan or K:operation with K >= 0");
+      const auto c = gei::runtime::parseCrashAt(crash_at, {{"ranges", 2}, {"plan", 3}, {"operation", 4}});
+      faults.crash_step = c.step;
+      faults.crash_phase = c.phase;
     }
   } catch (const CLI::ParseError& e) {
     return gei::commandLineExitCode(app, e);

@@ -8,6 +8,7 @@
 #include "common/core/Error.h"
 #include "common/core/CommandLine.h"
 #include "common/core/ExitCode.h"
+#include "common/runtime/CrashAt.h"
 #include "common/runtime/Node.h"
 #include "common/scenario/ScenarioLoader.h"
 #include "common/profiles/DayProfiles.h"
@@ -42,16 +43,7 @@ int main(int argc, char** argv) {
   gei::milp::addPlanCommand(app, plan_exit_code);
   try {
     app.parse(argc, argv);
-    if (!crash_at.empty()) {
-      size_t used = 0;
-      try {
-        faults.crash_step = std::stoi(crash_at, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || crash_at.substr(used) != ":plan" || faults.crash_step < 0)
-        throw CLI::ValidationError("--crash-at", "'" + crash_at + "': expected K:plan with K >= 0");
-    }
+    if (!crash_at.empty()) faults.crash_step = gei::runtime::parseCrashAt(crash_at, {{"plan", 3}}).step;
   } catch (const CLI::ParseError& e) {
     return gei::commandLineExitCode(app, e);
   }

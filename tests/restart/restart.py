@@ -266,7 +266,7 @@ def test_bad_options():
                             "--out", "/tmp/gei_bad_restart", *extra], capture_output=True, text=True, timeout=60)
         check(p.returncode == 2 and words in p.stderr, f"{extra}: exit {p.returncode}, stderr {p.stderr!r}")
     agent = ROOT / "build/bin/gei_agent"
-    for extra, words in ((["--absent-steps", "2-1"], "expected K-M"), (["--crash-at", "1:plan"], "K:ranges or K:operation"),
+    for extra, words in ((["--absent-steps", "2-1"], "expected K-M"), (["--crash-at", "1:plan"], "K:operation or K:ranges"),
                          (["--absent-steps", "3-9"], "the scenario has steps 0..3")):
         p = subprocess.run([str(agent), "run", "--scenario", str(ROOT / "tests/data/scenarios/five_houses.yaml"), "--house", "59",
                             "--domain", "169", *extra], capture_output=True, text=True, timeout=60)
