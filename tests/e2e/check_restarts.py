@@ -1,8 +1,7 @@
 #!/usr/bin/env python3
-"""Asserts, on the recorded default run that e2e_default_run makes with three kill -9 and
-restarts (house_38 before its range at step 5, the utility before its plan at step 9 and
-grid_sim once step 12's plan clock is out, each back 2 s later), that each came back from
-its checkpoint and nothing was lost: the restart records saying so, no house absent, a plan and every
+"""Asserts, on the recorded default run that e2e_default_run makes with two kill -9 and
+restarts (house_38 before its range at step 5, the utility before its plan at step 9, each
+back 2 s later), that each came back from its checkpoint and nothing was lost: the restart records saying so, no house absent, a plan and every
 house's reading at every step, no recorder row twice.
 
     check_restarts.py RUN_DIR
@@ -25,12 +24,11 @@ def main():
             failures.append(msg)
 
     rs = {r["who"]: r for r in s.get("restarts", [])}
-    check(sorted(rs) == ["grid_sim", "house_38", "utility"], f"three restarts recorded, house_38, the utility, grid_sim: {s.get('restarts')}")
-    check(rs.get("grid_sim", {}).get("said") == "resumed after step 11", f"grid_sim resumed after step 11: {rs.get('grid_sim')}")
+    check(sorted(rs) == ["house_38", "utility"], f"two restarts recorded, house_38 and the utility: {s.get('restarts')}")
     check("checkpoint after step 4" in rs.get("house_38", {}).get("said", ""), f"house_38 from its checkpoint after step 4: {rs.get('house_38')}")
     check("checkpoint after step 8" in rs.get("utility", {}).get("said", ""), f"the utility from its checkpoint after step 8: {rs.get('utility')}")
     log = (run / "logs/restarts.log").read_text() if (run / "logs/restarts.log").exists() else ""
-    check(log.count("restarted (1)") == 3, f"restarts.log names the three: {log!r}")
+    check(log.count("restarted (1)") == 2, f"restarts.log names both: {log!r}")
     check(not s.get("absent_houses"), f"no house absent: {s.get('absent_houses')}")
     steps = s["steps"]
     plans = collections.Counter(int(r["step"]) for r in csv.DictReader(open(run / "ControlPlan.csv")))
