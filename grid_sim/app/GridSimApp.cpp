@@ -38,6 +38,9 @@ namespace {
 std::string houseName(int id) { return "house_" + std::to_string(id); }
 const std::string kUtility = "utility";
 
+// A resumed grid_sim joins once the dead one's participant lease (10 s) has run out.
+constexpr double kResumeWaitS = 12;
+
 int houseOf(const std::string& participant) {
   if (participant.rfind("house_", 0) != 0) return -1;
   try {
@@ -59,6 +62,16 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   const auto gei_houses = scenario::geiHouses(s);
 
   const std::vector<int> house_ids = s.houseIds();
+  if (faults_.resume) {
+    // The dead grid_sim's participant must be gone from every house first (its 10 s lease,
+    // data/dds/gei_qos.xml): joining while it is still there, on the same ports, left some
+    // houses' writers never matched to the new readers (2 and 4 of 85 houses in two
+    // default runs; none when resumed after the lease).
+    log_->info("resuming: waiting {:.0f} s for the previous grid_sim's lease to run out", kResumeWaitS);
+    const auto until = steady_clock::now() + duration_cast<steady_clock::duration>(duration<double>(kResumeWaitS));
+    while (steady_clock::now() < until && !stop.load()) std::this_thread::sleep_for(milliseconds(100));
+    if (stop.load()) return kExitInterrupted;
+  }
   dds::Participant participant({options_.domain_id, "grid_sim", options_.qos_file});
   dds::Writer<SimClockPubSubType> clock_to_houses(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kHouseClockPartition));
   dds::Writer<SimClockPubSubType> clock_to_utility(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kUtilityClockPartition));
