@@ -14,17 +14,9 @@
 #include "common/runtime/Node.h"
 #include "common/scenario/Scenario.h"
 #include "gei_agent/agent/HouseBehaviour.h"
+#include "gei_agent/agent/HouseLoop.h"
 
 namespace gei::agent {
-
-// Restart and fault options of one house (gei_agent run --resume, --absent-steps, --crash-at).
-struct AgentFaults {
-  bool resume = false;       // a restart: say so when there is no checkpoint to go on from
-  int absent_from = -1;      // a reference absence: silent for steps absent_from..absent_to
-  int absent_to = -1;
-  int crash_step = -1;       // kill -9 itself at this step, before its range (phase 2) or operation (4)
-  int crash_phase = 0;
-};
 
 class AgentApp {
  public:
@@ -42,9 +34,5 @@ class AgentApp {
   std::shared_ptr<spdlog::logger> log_;
   AgentFaults faults_;
 };
-
-// A dispatch is usable when it has the horizon's length and only finite values.
-// Returns an empty string when valid, else why not.
-std::string checkDispatch(const std::vector<double>& p_ref_kw, int horizon);
 
 }  // namespace gei::agent

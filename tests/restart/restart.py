@@ -15,8 +15,10 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests/integration"))
 from integration import WALL_FIELDS, check, check_same_results, fail, rows, run, variant  # noqa: E402
 
-# 1.5 s a step, a 3 s barrier deadline: a restart after 0.5 s is in time, after 5 s it is not.
-PACED = [("end: \"10:00\"", "end: \"10:30\""), ("pacing_s: 0", "pacing_s: 1.5"), ("phase_deadline_s: 10", "phase_deadline_s: 3")]
+# 1.5 s a step, a 6 s barrier deadline: a house restarted after 0.5 s is back in time (it takes
+# 2-3 s to read its checkpoint and rediscover grid_sim on a loaded machine), one restarted
+# after 10 s is not.
+PACED = [("end: \"10:00\"", "end: \"10:30\""), ("pacing_s: 0", "pacing_s: 1.5"), ("phase_deadline_s: 10", "phase_deadline_s: 6")]
 HOUSE = 59
 
 
@@ -99,7 +101,7 @@ def test_seamless_restart():
 def test_restart_after_absence():
     """Back after the deadline: absent for some steps, then the reference absence's files exactly."""
     sc = variant(PACED, "late")
-    r = run(sc, 153, "--kill", f"house_{HOUSE}", "--kill-at-step", "1", "--restart-after", "5")
+    r = run(sc, 153, "--kill", f"house_{HOUSE}", "--kill-at-step", "1", "--restart-after", "10")
     a = summary(r)["absent_houses"]
     check(len(a) == 1 and a[0]["since_step"] == 1 and a[0]["until_step"] is not None and a[0]["until_step"] < 5,
           f"one absence from step 1 that ends before the last step: {a}")

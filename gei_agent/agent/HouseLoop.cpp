@@ -1,0 +1,287 @@
+#include "gei_agent/agent/HouseLoop.h"
+
+#include <algorithm>
+#include <cmath>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "common/core/Error.h"
+#include "common/core/ExitCode.h"
+
+namespace gei::agent {
+
+using namespace std::chrono;
+
+std::string checkDispatch(const std::vector<double>& p, int horizon) {
+  if (static_cast<int>(p.size()) != horizon)
+    return "wrong length " + std::to_string(p.size()) + " (expected " + std::to_string(horizon) + ")";
+  for (size_t j = 0; j < p.size(); ++j)
+    if (!std::isfinite(p[j])) return "non-finite value at interval " + std::to_string(j + 1);
+  return {};
+}
+
+HouseLoop::HouseLoop(const scenario::Scenario& s, int house_id, HouseBehaviour& house, spdlog::logger& log,
+                     HouseOutbox& out, const std::string& out_dir, AgentFaults faults)
+    : s_(s), house_id_(house_id), house_(house), log_(log), out_(out), faults_(faults),
+      // How long phase 4 waits for an energized house's DispatchSignal after its
+      // MeterStatus: the utility wrote it before grid_sim wrote the status, so only
+      // transport delay is waited for.
+      sample_wait_(std::min(10.0, s.runtime.phase_deadline_s / 2)) {
+  if (!out_dir.empty()) {
+    const std::string dir = out_dir + "/houses", me = dir + "/house_" + std::to_string(house_id);
+    // Owner only, also where the folder was there before this process (main sets the umask).
+    std::filesystem::create_directories(dir);
+    std::error_code ignored;
+    std::filesystem::permissions(dir, std::filesystem::perms::owner_all, std::filesystem::perm_options::replace, ignored);
+    log_path_ = me + ".csv";
+    state_path_ = me + ".state";
+  }
+  fresh_checkpoint_ = checkpointText(-1);
+  if (!state_path_.empty() && std::filesystem::exists(state_path_)) {
+    try {
+      found_ = io::CheckpointReader::load(state_path_);
+      found_note_ = "checkpoint after step " + std::to_string(found_->integer("agent.step"));
+      found_->text("agent.run_id");
+      found_->integer("agent.log_rows");
+    } catch (const InputError& e) {
+      found_.reset();
+      log_.error("{}; starting as a new house", e.what());
+      found_note_ = "checkpoint unreadable: a new house";
+    }
+  } else if (faults_.resume) {
+    log_.warn("--resume: no checkpoint at {}; starting as a new house", state_path_.empty() ? "(no --out)" : state_path_);
+    found_note_ = "no checkpoint: a new house";
+  }
+}
+
+void HouseLoop::onClocks(const std::vector<gei::msg::SimClock>& clocks) {
+  for (const auto& c : clocks)
+    if (!result_) onClock(c);
+  tryOperate();
+}
+
+void HouseLoop::onStatus(std::vector<gei::msg::MeterStatus> samples) {
+  for (auto& m : samples) status_by_step_[m.step()] = std::move(m);
+  tryOperate();
+}
+
+void HouseLoop::onDispatch(std::vector<gei::msg::DispatchSignal> samples) {
+  for (auto& d : samples) dispatch_by_step_[d.step()] = std::move(d);
+  tryOperate();
+}
+
+void HouseLoop::onTimer(duration<double> since_start, bool grid_sim_gone) {
+  if (result_) return;
+  const auto startup_deadline = duration<double>(s_.runtime.startup_deadline_s * 2);
+  if (!clock_seen_ && since_start > startup_deadline) {
+    log_.error("no SimClock from grid_sim within {:.0f} s; giving up", startup_deadline.count());
+    result_ = kExitRuntimeError;
+  } else if (clock_seen_ && grid_sim_gone) {
+    // A cut link or a restart: wait for the clock to come back, up to the grace.
+    if (!gone_since_) {
+      gone_since_ = since_start;
+      log_.warn("grid_sim is gone (SimClock writer lost); waiting up to {:.0f} s (runtime.restart_grace_s) for it",
+                s_.runtime.restart_grace_s);
+    } else if (since_start - *gone_since_ > duration<double>(s_.runtime.restart_grace_s)) {
+      log_.error("grid_sim has been gone for {:.0f} s (runtime.restart_grace_s); stopping", s_.runtime.restart_grace_s);
+      result_ = kExitRuntimeError;
+    }
+  } else {
+    if (gone_since_ && clock_seen_) log_.info("grid_sim's clock is back");
+    gone_since_.reset();
+    tryOperate();
+  }
+}
+
+void HouseLoop::onClock(const gei::msg::SimClock& clock) {
+  if (!clock_seen_) adoptCheckpoint(clock.run_id());
+  clock_seen_ = true;
+  if (clock.phase() == 0) {
+    log_.info("run finished at step {}", clock.step());
+    result_ = kExitOk;
+    return;
+  }
+  const int k = clock.step();
+  if (clock.phase() == 2 && ranges_done_ < k) {
+    if (k == faults_.crash_step && faults_.crash_phase == 2) crash(k, "its range");
+    // A reference absence: silent for its steps, "back" in the last one.
+    if (silent(k)) {
+      if (k == faults_.absent_to) sayBack(k);
+      return;
+    }
+    const auto& away = clock.absent_houses();
+    if (std::find(away.begin(), away.end(), house_id_) != away.end()) {
+      sayBack(k);
+      return;
+    }
+    const auto range = house_.estimateRange(clock.sim_time_s(), clock.dt_s(), s_.horizon);
+    gei::msg::FlexibilityRange r;
+    r.house_id(house_id_);
+    r.step(k);
+    r.lower_kw(range.lower_kw);
+    r.upper_kw(range.upper_kw);
+    r.fallback(range.fallback);
+    // The range stands for this phase's StepDone; one is sent only with something to
+    // report, before the range so that it is in hand when the range completes the barrier.
+    if (range.fallback) out_.done(k, 2, true, "range fallback");
+    if (!out_.range(r)) {
+      log_.error("step {}: FlexibilityRange rejected by the middleware", k);
+      out_.done(k, 2, false, "FlexibilityRange rejected by the middleware");
+    }
+    ranges_done_ = k;
+  }
+}
+
+void HouseLoop::tryOperate() {
+  // Before the first clock the checkpoint is not adopted yet: which step is next is unknown.
+  if (result_ || !clock_seen_) return;
+  while (pending_step_ < 0) {
+    const auto next = status_by_step_.upper_bound(operated_);
+    if (next == status_by_step_.end()) return;
+    const int k = next->first;
+    if (silent(k)) {
+      // A reference absence: nothing heard, nothing said.
+    } else if (next->second.absent()) {
+      // Counted absent for k (its range came too late): the step is undone, as if never begun.
+      if (ranges_done_ == k) rollBack();
+      sayBack(k);
+    } else if (k == ranges_done_) {
+      if (k == faults_.crash_step && faults_.crash_phase == 4) crash(k, "its operation");
+      pending_step_ = k;
+      pending_since_ = steady_clock::now();
+      break;
+    } else if (k > ranges_done_) {
+      // Its step's ranges clock is not in yet: after a restart, DDS history can bring the
+      // status first. Wait for it (a later step's clock makes this status an old one).
+      return;
+    }
+    // Else a step this house did not live (it was away): nothing to operate.
+    status_by_step_.erase(next);
+  }
+  const int k = pending_step_;
+  const auto& st = status_by_step_.at(k);
+  auto dp = dispatch_by_step_.find(k);
+  const bool waited_out = steady_clock::now() - pending_since_ > sample_wait_;
+  const bool energized = st.energized();
+  if (energized && dp == dispatch_by_step_.end() && !waited_out) return;
+  std::string note;
+  const std::vector<double>* dispatch = nullptr;
+  if (energized && dp != dispatch_by_step_.end() && dp->second.served()) {
+    const auto why = checkDispatch(dp->second.p_ref_kw(), s_.horizon);
+    if (why.empty()) {
+      dispatch = &dp->second.p_ref_kw();
+    } else {
+      note = "dispatch rejected: " + why;
+      log_.warn("step {}: {}", k, note);
+    }
+  }
+  auto meter = house_.operate(s_.stepTime(k), s_.dt_s, energized, dispatch);
+  if (!meter.note.empty()) note += (note.empty() ? "" : "; ") + meter.note;
+  gei::msg::MeterReading m;
+  m.house_id(house_id_);
+  m.step(k);
+  m.p_kw(meter.p_kw);
+  m.q_kvar(meter.q_kvar);
+  // As in phase 2: the reading stands for the StepDone, sent (first) only with a note.
+  if (!note.empty()) out_.done(k, 4, true, note);
+  if (!out_.reading(m)) {
+    log_.error("step {}: MeterReading rejected by the middleware", k);
+    out_.done(k, 4, false, "MeterReading rejected by the middleware");
+  }
+  operated_ = k;
+  pending_step_ = -1;
+  keepStep(k);
+  status_by_step_.erase(status_by_step_.begin(), status_by_step_.upper_bound(k));
+  dispatch_by_step_.erase(dispatch_by_step_.begin(), dispatch_by_step_.upper_bound(k));
+}
+
+void HouseLoop::adoptCheckpoint(std::uint64_t run_id) {
+  run_id_ = run_id;
+  if (found_) {
+    const std::string theirs = found_->text("agent.run_id");
+    if (theirs == std::to_string(run_id)) {
+      try {
+        house_.restoreCheckpoint(*found_);
+        operated_ = ranges_done_ = static_cast<int>(found_->integer("agent.step"));
+        log_rows_ = static_cast<int>(found_->integer("agent.log_rows"));
+        last_checkpoint_ = checkpointText(operated_);
+        keepLogRows(log_rows_);
+        log_.info("resumed from {} after step {}", state_path_, operated_);
+        return;
+      } catch (const InputError& e) {
+        log_.error("{}; starting as a new house", e.what());
+      }
+    } else {
+      log_.warn("{} belongs to another run (run id {}, this run {}); starting as a new house", state_path_, theirs,
+                run_id);
+    }
+  }
+  last_checkpoint_ = fresh_checkpoint_;
+  keepLogRows(0);
+}
+
+void HouseLoop::keepLogRows(int rows) {
+  if (log_path_.empty()) return;
+  std::vector<std::string> lines;
+  if (rows > 0) {
+    std::ifstream in(log_path_);
+    std::string line;
+    std::getline(in, line);  // the header
+    while (static_cast<int>(lines.size()) < rows && std::getline(in, line)) lines.push_back(line);
+    if (static_cast<int>(lines.size()) < rows)
+      log_.warn("{} holds {} of the {} rows its checkpoint counts", log_path_, lines.size(), rows);
+  }
+  std::ofstream out(log_path_, std::ios::trunc);
+  out << house_.logHeader() << "\n";
+  for (const auto& l : lines) out << l << "\n";
+  if (!out) log_.error("{}: cannot write the private log", log_path_);
+}
+
+io::CheckpointWriter HouseLoop::checkpoint(int step) const {
+  io::CheckpointWriter w;
+  house_.saveCheckpoint(w);
+  w.put("agent.run_id", std::to_string(run_id_));
+  w.put("agent.step", step);
+  w.put("agent.log_rows", log_rows_);
+  return w;
+}
+
+void HouseLoop::keepStep(int k) {
+  ++log_rows_;
+  if (!log_path_.empty()) {
+    std::ofstream out(log_path_, std::ios::app);
+    out << house_.lastLogLine() << "\n";
+    if (!out) log_.error("{}: cannot append step {} to the private log", log_path_, k);
+  }
+  const auto w = checkpoint(k);
+  last_checkpoint_ = w.text();
+  if (state_path_.empty()) return;
+  try {
+    w.save(state_path_);
+  } catch (const InputError& e) {
+    log_.error("step {}: the checkpoint was not saved ({})", k, e.what());
+  }
+}
+
+void HouseLoop::rollBack() {
+  house_.restoreCheckpoint(io::CheckpointReader::parse(last_checkpoint_, "the last checkpoint"));
+  ranges_done_ = operated_;
+}
+
+void HouseLoop::sayBack(int k) {
+  if (back_said_ >= k) return;
+  back_said_ = k;
+  log_.warn("step {}: grid_sim counts this house absent; it says it is back", k);
+  out_.done(k, 0, true, "back");
+}
+
+void HouseLoop::crash(int k, const char* before) {
+  log_.warn("step {}: --crash-at: killing itself before {}", k, before);
+  log_.flush();
+  std::raise(SIGKILL);
+  std::abort();
+}
+
+}  // namespace gei::agent

@@ -1,0 +1,120 @@
+#pragma once
+// One house's side of the lockstep, without DDS: it is fed the samples it hears (clock,
+// MeterStatus, DispatchSignal) and the time, and says its range, reading and StepDones
+// through a HouseOutbox. The agent process wires it to its topics (AgentApp).
+#include <spdlog/logger.h>
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/io/Checkpoint.h"
+#include "common/scenario/Scenario.h"
+#include "gei_agent/agent/HouseBehaviour.h"
+#include "idl/GeiTopics.h"
+
+namespace gei::agent {
+
+// Restart and fault options of one house (gei_agent run --resume, --absent-steps, --crash-at).
+struct AgentFaults {
+  bool resume = false;       // a restart: say so when there is no checkpoint to go on from
+  int absent_from = -1;      // a reference absence: silent for steps absent_from..absent_to
+  int absent_to = -1;
+  int crash_step = -1;       // kill -9 itself at this step, before its range (phase 2) or operation (4)
+  int crash_phase = 0;
+};
+
+// A dispatch is usable when it has the horizon's length and only finite values.
+// Returns an empty string when valid, else why not.
+std::string checkDispatch(const std::vector<double>& p_ref_kw, int horizon);
+
+
+// Where a house's loop sends what it says: the agent puts its DDS writers behind it, a
+// test a recorder. Each returns false when the sample was not taken.
+class HouseOutbox {
+ public:
+  virtual ~HouseOutbox() = default;
+  virtual bool range(const gei::msg::FlexibilityRange& r) = 0;
+  virtual bool reading(const gei::msg::MeterReading& m) = 0;
+  // StepDone of phase `phase` of step `step` (step -1 phase 0: "ready"; phase 0: "back").
+  virtual bool done(int step, int phase, bool ok, const std::string& note = "") = 0;
+};
+
+// Fed with samples as they arrive (on Fast DDS's receive thread) and with the time (on the
+// main thread); the caller serializes the calls.
+class HouseLoop {
+ public:
+  // out_dir: where its private log and checkpoint go (houses/house_<id>.csv, .state);
+  // empty for none. A checkpoint found there is adopted at the first clock of its run.
+  HouseLoop(const scenario::Scenario& s, int house_id, HouseBehaviour& house, spdlog::logger& log,
+            HouseOutbox& out, const std::string& out_dir, AgentFaults faults);
+
+  // The run's exit code once it is decided.
+  const std::optional<int>& result() const { return result_; }
+  // What the house says with its "ready": whether it has a checkpoint to go on from.
+  const std::string& startNote() const { return found_note_; }
+
+  void onClocks(const std::vector<gei::msg::SimClock>& clocks);
+  void onStatus(std::vector<gei::msg::MeterStatus> samples);
+  void onDispatch(std::vector<gei::msg::DispatchSignal> samples);
+  // The clock's own checks: grid_sim never seen or gone, and phase 4's wait for samples.
+  void onTimer(std::chrono::duration<double> since_start, bool grid_sim_gone);
+
+ private:
+  void onClock(const gei::msg::SimClock& clock);
+
+  // Phase 4 of step k begins for this house with its MeterStatus for k (grid_sim writes it
+  // once the plan is applied; the houses do not hear the phase-4 clock, ClockPartitions.h):
+  // operate then, once the DispatchSignal is in hand too if energized, or after a short wait.
+  void tryOperate();
+
+  // At the first clock: go on from the checkpoint if this run wrote it, else start new.
+  void adoptCheckpoint(std::uint64_t run_id);
+
+  // The private log holds the header and `rows` rows: the ones of the checkpoint's steps.
+  void keepLogRows(int rows);
+
+  io::CheckpointWriter checkpoint(int step) const;
+  std::string checkpointText(int step) const { return checkpoint(step).text(); }
+
+  // After step k: its private log row, then the checkpoint (a crash between the two
+  // leaves one row more than the checkpoint counts, and the resumed house drops it).
+  void keepStep(int k);
+
+  void rollBack();
+
+  bool silent(int k) const { return k >= faults_.absent_from && k <= faults_.absent_to; }
+
+  void sayBack(int k);
+
+  [[noreturn]] void crash(int k, const char* before);
+
+  const scenario::Scenario& s_;
+  int house_id_;
+  HouseBehaviour& house_;
+  spdlog::logger& log_;
+  HouseOutbox& out_;
+  AgentFaults faults_;
+  std::chrono::duration<double> sample_wait_;
+  std::string log_path_, state_path_;  // empty without --out
+  std::optional<io::CheckpointReader> found_;  // the checkpoint found at the start
+  std::string found_note_;
+  std::string fresh_checkpoint_, last_checkpoint_;  // for a step undone (rollBack)
+  std::uint64_t run_id_ = 0;
+  int log_rows_ = 0;
+  int back_said_ = -2;
+  std::optional<std::chrono::duration<double>> gone_since_;  // since when grid_sim's clock writer is lost
+  std::map<int, gei::msg::MeterStatus> status_by_step_;
+  std::map<int, gei::msg::DispatchSignal> dispatch_by_step_;
+  int ranges_done_ = -1, operated_ = -1;
+  bool clock_seen_ = false;
+  // The step whose operation (phase 4) is pending, or -1, and since when.
+  int pending_step_ = -1;
+  std::chrono::steady_clock::time_point pending_since_{};
+  std::optional<int> result_;
+};
+
+}  // namespace gei::agent
