@@ -90,11 +90,9 @@ if [[ $live -eq 1 ]]; then
   fi
   dash_env=()
   if [[ $secure -eq 1 ]]; then
-    # Secured runs discover by unicast (run_scenario.sh): the dashboard announces itself to
-    # the two hubs' ports under an RTPS participant id no process of the run takes (the
-    # houses have 2..houses+1).
-    n_houses=$("$root/build/bin/grid_sim" houses --scenario "$scenario" | wc -l)
-    (( n_houses + 2 <= 119 )) || die "--live --secure: $n_houses houses leave the dashboard no RTPS participant id (at most 117 houses)"
+    # Secured runs discover by unicast (launch_scripts/lib/unicast_layout.sh): the dashboard
+    # announces itself to the two hubs' ports under RTPS participant id 119, which the
+    # layout leaves free.
     dash_env=(GEI_SECURITY_DIR="$security_dir" GEI_DDS_PARTICIPANT_ID=119
               GEI_DDS_PEERS="127.0.0.1:$((7400 + 250 * domain + 10)),127.0.0.1:$((7400 + 250 * domain + 12))")
   elif [[ "$discovery" == server ]]; then

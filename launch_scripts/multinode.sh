@@ -191,41 +191,32 @@ for h in $houses; do
 done
 { echo "house,node,address"; for h in $houses; do echo "$h,${node_of[$h]},$(addr_of "${node_of[$h]}")"; done; } > "$out/node_map.csv"
 
-# Secure mode: RTPS participant ids fix each participant's ports (hubs 0 and 1 on node 0,
-# a node's houses 2.. in order), so that the hubs can announce themselves to every house
-# and the houses to the hubs (Fast DDS 2.9 ignores a handshake from a participant it has not
-# discovered: eProsima/Fast-DDS#5071).
-declare -A rtps_id=()
+# Secure mode: unicast discovery with fixed ports (launch_scripts/lib/unicast_layout.sh),
+# the hubs' participants on node 0 and each house's on its node; houses are grouped node by
+# node, so that a group's hub participants talk to one node.
 if [[ $secure -eq 1 ]]; then
   "$root/launch_scripts/make_security.sh" "$scenario" "$out/security" --bin "$bin" > "$out/logs/make_security.out" 2>&1 ||
     { cat "$out/logs/make_security.out" >&2; exit 2; }
-  port_of() { echo $((7400 + 250 * domain + 10 + 2 * $1)); }
-  hub_peers="$(addr_of 0):$(port_of 0),$(addr_of 0):$(port_of 1)"
-  all_peers="$hub_peers"
-  declare -A next_on=()
-  for h in $houses; do
-    k=${node_of[$h]}
-    rtps_id[$h]=$(( ${next_on[$k]:-2} ))
-    next_on[$k]=$(( rtps_id[$h] + 1 ))
-    (( rtps_id[$h] <= 119 )) || die "node $k has more than 118 houses: RTPS ports run out (use more nodes)"
-    all_peers+=",$(addr_of "$k"):$(port_of "${rtps_id[$h]}")"
+  source "$root/launch_scripts/lib/unicast_layout.sh"
+  entries=()
+  for k in $(seq 1 $((nodes - 1))); do
+    for h in $houses; do [[ "${node_of[$h]}" == "$k" ]] && entries+=("$h=$(addr_of "$k")"); done
   done
+  unicast_layout "$domain" "$(addr_of 0)" "${entries[@]}" || die "the secured layout does not fit (see above)"
 fi
 start() {  # node, name, dir, command...
   local k="$1" name="$2" dir="$3"; shift 3
   mkdir -p "$dir/logs"
   local how=(GEI_DISCOVERY_SERVER="$ds")
   if [[ $secure -eq 1 ]]; then
-    local id peers="$hub_peers" sec="$out/security"
-    case "$name" in
-      grid_sim) id=0; peers="$all_peers" ;;
-      utility) id=1; peers="$all_peers" ;;
-      house_*) id=${rtps_id[${name#house_}]}
-               # The house's own identity on its node (the public files are there already).
-               sec="$dir/security"
-               cp -r "$out/security/$name" "$sec/" ;;
-    esac
-    how=(GEI_SECURITY_DIR="$sec" GEI_DDS_PEERS="$peers" GEI_DDS_PARTICIPANT_ID="$id")
+    local sec="$out/security"
+    if [[ "$name" == house_* ]]; then
+      # The house's own identity on its node (the public files are there already).
+      sec="$dir/security"
+      cp -r "$out/security/$name" "$sec/"
+    fi
+    how=(GEI_SECURITY_DIR="$sec" GEI_DDS_PEERS="${layout_peers[$name]}" GEI_DDS_PARTICIPANT_ID="${layout_id[$name]}"
+         GEI_DDS_GROUPS="${layout_groups[$name]:-}")
   fi
   ip netns exec "$(ns_of "$k")" env "${how[@]}" GEI_DDS_INTERFACE="$(addr_of "$k")" \
     "$@" > "$dir/logs/$name.out" 2>&1 &

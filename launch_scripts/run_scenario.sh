@@ -129,14 +129,11 @@ if [[ $secure -eq 1 ]]; then
   "$root/launch_scripts/make_security.sh" "$scenario" "$security_dir" --bin "$bin" > "$out/logs/make_security.out" 2>&1 ||
     { cat "$out/logs/make_security.out" >&2; exit 2; }
   export GEI_SECURITY_DIR="$(cd "$security_dir" && pwd)"
-  # Unicast discovery: every house announces itself to the two hubs' fixed ports, and the
-  # hubs to every house's (participant ids 0, 1 and 2.. in start order), so that each side
-  # knows the other before the authentication handshake begins (Fast DDS 2.9 ignores a
-  # handshake from a participant it has not discovered: eProsima/Fast-DDS#5071).
-  hub_peers="127.0.0.1:$((7400 + 250 * domain + 10)),127.0.0.1:$((7400 + 250 * domain + 12))"
-  all_peers="$hub_peers"
-  n_houses=$(wc -w <<< "$houses")
-  for (( i = 2; i < n_houses + 2; i++ )); do all_peers+=",127.0.0.1:$((7400 + 250 * domain + 10 + 2 * i))"; done
+  # Unicast discovery (launch_scripts/lib/unicast_layout.sh): fixed ports, each house
+  # announced to its group's two hub participants and they to it.
+  source "$root/launch_scripts/lib/unicast_layout.sh"
+  entries=(); for h in $houses; do entries+=("$h=127.0.0.1"); done
+  unicast_layout "$domain" 127.0.0.1 "${entries[@]}" || exit 2
   discovery=unicast
 elif [[ "$discovery" == server ]]; then
   # The server binary itself (not the fastdds python wrapper), so that its PID is the
@@ -147,15 +144,13 @@ elif [[ "$discovery" == server ]]; then
   sleep 0.5
 fi
 
-next_id=0  # RTPS participant ids in secure mode: grid_sim 0, utility 1, houses 2..
-declare -A id_of=() cmd_of=() restarts_of=()
+declare -A cmd_of=() restarts_of=()
 start() {  # name, command...  (a restart of the same name keeps its participant id)
   local name="$1"; shift
   cmd_of[$name]="$(printf '%q ' "$@")"
   if [[ $secure -eq 1 ]]; then
-    [[ -n "${id_of[$name]:-}" ]] || { id_of[$name]=$next_id; next_id=$((next_id + 1)); }
-    export GEI_DDS_PARTICIPANT_ID=${id_of[$name]}
-    if (( id_of[$name] < 2 )); then export GEI_DDS_PEERS="$all_peers"; else export GEI_DDS_PEERS="$hub_peers"; fi
+    export GEI_DDS_PARTICIPANT_ID=${layout_id[$name]} GEI_DDS_PEERS="${layout_peers[$name]}"
+    export GEI_DDS_GROUPS="${layout_groups[$name]:-}"
   fi
   "$@" >> "$out/logs/$name.out" 2>&1 &
   pids+=($!)

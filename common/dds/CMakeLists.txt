@@ -1,1 +1,1 @@
-gei_library(gei_dds SOURCES Participant.cpp DEPS gei_idl fastrtps fastcdr)
+gei_library(gei_dds SOURCES Participant.cpp HouseParticipants.cpp DEPS gei_idl fastrtps fastcdr)

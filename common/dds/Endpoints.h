@@ -24,6 +24,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "common/dds/HouseParticipants.h"
 #include "common/dds/Participant.h"
 #include "idl/GeiTopics.h"
 
@@ -242,9 +243,13 @@ template <class PubSubType>
 class HouseWriter {
  public:
   using Sample = typename PubSubType::type;
-  HouseWriter(Participant& p, const std::string& topic_name, const std::vector<int>& house_ids) {
+  HouseWriter(Participant& p, const std::string& topic_name, const std::vector<int>& house_ids)
+      : HouseWriter([&p](int) -> Participant& { return p; }, topic_name, house_ids) {}
+  // Each house's topic on the participant `of` gives for it (HouseParticipants).
+  HouseWriter(const ParticipantOfHouse& of, const std::string& topic_name, const std::vector<int>& house_ids) {
     for (int id : house_ids)
-      writers_.emplace(id, std::make_unique<Writer<PubSubType>>(p, houseTopic(topic_name, id), EndpointOptions::profileOf(topic_name)));
+      writers_.emplace(id, std::make_unique<Writer<PubSubType>>(of(id), houseTopic(topic_name, id),
+                                                                EndpointOptions::profileOf(topic_name)));
   }
   // False for a house it has no topic for, or when the middleware refused the sample.
   bool write(const Sample& s) {
@@ -267,8 +272,11 @@ template <class PubSubType>
 class AllHousesReader {
  public:
   using Sample = typename PubSubType::type;
-  AllHousesReader(Participant& p, const std::string& topic_name, const std::vector<int>& house_ids) {
-    for (int id : house_ids) readers_.push_back(std::make_unique<HouseReader<PubSubType>>(p, topic_name, id));
+  AllHousesReader(Participant& p, const std::string& topic_name, const std::vector<int>& house_ids)
+      : AllHousesReader([&p](int) -> Participant& { return p; }, topic_name, house_ids) {}
+  // Each house's topic on the participant `of` gives for it (HouseParticipants).
+  AllHousesReader(const ParticipantOfHouse& of, const std::string& topic_name, const std::vector<int>& house_ids) {
+    for (int id : house_ids) readers_.push_back(std::make_unique<HouseReader<PubSubType>>(of(id), topic_name, id));
   }
   // As Reader::onSamples, for every house's topic.
   void onSamples(const std::function<void(std::vector<Sample>)>& on_samples) {
@@ -277,6 +285,10 @@ class AllHousesReader {
   // One gate for every house's reader.
   void setGate(const std::shared_ptr<WriterGate>& gate) {
     for (auto& r : readers_) r->setGate(gate);
+  }
+  // A gate per house (e.g. one per hub participant of a group: HouseParticipants).
+  void setGates(const std::function<std::shared_ptr<WriterGate>(int house_id)>& gate_of) {
+    for (auto& r : readers_) r->setGate(gate_of(r->houseId()));
   }
   // Summed over the houses (HouseReader::foreignSamples).
   int foreignSamples() const {

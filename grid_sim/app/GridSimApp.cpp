@@ -72,29 +72,44 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     while (steady_clock::now() < until && !stop.load()) std::this_thread::sleep_for(milliseconds(100));
     if (stop.load()) return kExitInterrupted;
   }
-  dds::Participant participant({options_.domain_id, "grid_sim", options_.qos_file});
-  dds::Writer<SimClockPubSubType> clock_to_houses(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kHouseClockPartition));
+  const dds::ParticipantOptions me{options_.domain_id, "grid_sim", options_.qos_file};
+  dds::Participant participant(me);
+  // The houses' topics: on this participant, or on one per group of houses (unicast
+  // discovery, HouseParticipants.h), each with its own clock writer for its houses.
+  dds::HouseParticipants houses(participant, me, house_ids);
+  std::vector<std::unique_ptr<dds::Writer<SimClockPubSubType>>> clock_to_houses;
+  for (auto* p : houses.all())
+    clock_to_houses.push_back(std::make_unique<dds::Writer<SimClockPubSubType>>(
+        *p, "SimClock", dds::EndpointOptions::inPartition(dds::kHouseClockPartition)));
   dds::Writer<SimClockPubSubType> clock_to_utility(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kUtilityClockPartition));
   dds::Writer<GridStatePubSubType> grid_out(participant, "GridState");
   dds::Writer<GridEventsPubSubType> events_out(participant, "GridEvents");
-  dds::HouseWriter<MeterStatusPubSubType> status_out(participant, "MeterStatus", house_ids);
+  dds::HouseWriter<MeterStatusPubSubType> status_out(houses.ofHouse(), "MeterStatus", house_ids);
   // Every subscription is queued on the receive thread; this thread sleeps on `bell`.
   dds::Doorbell bell;
   // The hubs' StepDone, and each house's on its own topic (what a house writes is its own).
   dds::QueuedReader<dds::Reader<StepDonePubSubType>> done_in(bell, participant, "StepDone");
-  dds::QueuedReader<dds::AllHousesReader<StepDonePubSubType>> house_done_in(bell, participant, "StepDone", house_ids);
-  dds::QueuedReader<dds::AllHousesReader<MeterReadingPubSubType>> meter_in(bell, participant, "MeterReading", house_ids);
+  dds::QueuedReader<dds::AllHousesReader<StepDonePubSubType>> house_done_in(bell, houses.ofHouse(), "StepDone", house_ids);
+  dds::QueuedReader<dds::AllHousesReader<MeterReadingPubSubType>> meter_in(bell, houses.ofHouse(), "MeterReading", house_ids);
   dds::QueuedReader<dds::Reader<ControlPlanPubSubType>> plan_in(bell, participant, "ControlPlan");
   // The recorder's own subscriptions: what the houses and the utility tell each other.
-  dds::QueuedReader<dds::AllHousesReader<FlexibilityRangePubSubType>> range_in(bell, participant, "FlexibilityRange",
+  dds::QueuedReader<dds::AllHousesReader<FlexibilityRangePubSubType>> range_in(bell, houses.ofHouse(), "FlexibilityRange",
                                                                              house_ids);
-  dds::QueuedReader<dds::AllHousesReader<DispatchSignalPubSubType>> dispatch_in(bell, participant, "DispatchSignal",
+  dds::QueuedReader<dds::AllHousesReader<DispatchSignalPubSubType>> dispatch_in(bell, houses.ofHouse(), "DispatchSignal",
                                                                                house_ids);
   // Plans and dispatches from one utility at a time (a restarted one is taken).
   const auto plan_gate = std::make_shared<dds::SingleParticipantGate>();
-  const auto dispatch_gate = std::make_shared<dds::SingleParticipantGate>();
+  // The utility writes dispatches from its participant of each house's group: a gate each.
+  std::vector<std::shared_ptr<dds::SingleParticipantGate>> dispatch_gates;
+  for (size_t i = 0; i < houses.all().size(); ++i) dispatch_gates.push_back(std::make_shared<dds::SingleParticipantGate>());
   plan_in.reader().setGate(plan_gate);
-  dispatch_in.reader().setGate(dispatch_gate);
+  dispatch_in.reader().setGates([&](int id) { return dispatch_gates[houses.indexOf(id)]; });
+  const auto lastRefusedUtility = [&] {
+    std::string last = plan_gate->lastRefused();
+    for (const auto& g : dispatch_gates)
+      if (last.empty()) last = g->lastRefused();
+    return last;
+  };
 
   const std::string out_dir = options_.out_dir.empty() ? std::string("results") : options_.out_dir;
   const std::string state_path = out_dir + "/grid_sim.state";
@@ -277,7 +292,8 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     c.absent_houses(std::vector<int32_t>(absent.begin(), absent.end()));
     c.run_id(run_id);
     clock_to_utility.write(c);
-    if (dds::housesHearPhase(phase)) clock_to_houses.write(c);
+    if (dds::housesHearPhase(phase))
+      for (auto& w : clock_to_houses) w->write(c);
     if (k >= 0) record(k).clocks.push_back(c);
   };
 
@@ -317,7 +333,11 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     return foreign_before + meter_in.reader().foreignSamples() + range_in.reader().foreignSamples() +
            house_done_in.reader().foreignSamples() + dispatch_in.reader().foreignSamples();
   };
-  const auto secondUtilitySamples = [&] { return second_utility_before + plan_gate->refused() + dispatch_gate->refused(); };
+  const auto secondUtilitySamples = [&] {
+    int n = second_utility_before + plan_gate->refused();
+    for (const auto& g : dispatch_gates) n += g->refused();
+    return n;
+  };
   auto& foreign_seen = st.foreign_seen;
   auto& second_utility_seen = st.second_utility_seen;
   // GridEvents: what changed since the last step, and the running totals.
@@ -531,7 +551,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     summary.step(k, blocks, switches, topology.tgConnected(), static_cast<int>(served.size()), served_kwh);
     if (const int n = secondUtilitySamples(); n > second_utility_seen) {
       log_->warn("step {}: {} samples from a second utility refused (participant {}): one utility at a time", k,
-                 n - second_utility_seen, plan_gate->refused() > 0 ? plan_gate->lastRefused() : dispatch_gate->lastRefused());
+                 n - second_utility_seen, lastRefusedUtility());
       second_utility_seen = n;
     }
     if (const int n = foreignSamples(); n > foreign_seen) {

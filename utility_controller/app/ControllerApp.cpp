@@ -79,7 +79,10 @@ ControllerApp::ControllerApp(const runtime::NodeOptions& options, scenario::Scen
 
 int ControllerApp::run(const std::atomic<bool>& stop) {
   const std::string me = "utility";
-  dds::Participant participant({options_.domain_id, me, options_.qos_file});
+  const dds::ParticipantOptions mine{options_.domain_id, me, options_.qos_file};
+  dds::Participant participant(mine);
+  // The houses' topics: on this participant, or on one per group of houses (HouseParticipants.h).
+  dds::HouseParticipants houses(participant, mine, scenario_.houseIds());
   // Samples are queued on the receive thread. This thread wakes for the clock and the
   // GridState (`bell`); the 85 ranges of a step wait quietly (`ranges_bell` is never waited
   // on): they were all written before grid_sim ends phase 2, and woke it 30 times a step.
@@ -87,10 +90,10 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
   dds::QueuedReader<dds::Reader<SimClockPubSubType>> clock_in(bell, participant, "SimClock",
                                                               dds::EndpointOptions::inPartition(dds::kUtilityClockPartition));
   dds::QueuedReader<dds::Reader<GridStatePubSubType>> grid_in(bell, participant, "GridState");
-  dds::QueuedReader<dds::AllHousesReader<FlexibilityRangePubSubType>> range_in(ranges_bell, participant, "FlexibilityRange",
+  dds::QueuedReader<dds::AllHousesReader<FlexibilityRangePubSubType>> range_in(ranges_bell, houses.ofHouse(), "FlexibilityRange",
                                                                               scenario_.houseIds());
   dds::Writer<ControlPlanPubSubType> plan_out(participant, "ControlPlan");
-  dds::HouseWriter<DispatchSignalPubSubType> dispatch_out(participant, "DispatchSignal", scenario_.houseIds());
+  dds::HouseWriter<DispatchSignalPubSubType> dispatch_out(houses.ofHouse(), "DispatchSignal", scenario_.houseIds());
   dds::StepDoneWriter done_out(participant, me);
 
   // The checkpoint after each plan: the step and the policy's state. A restart goes on

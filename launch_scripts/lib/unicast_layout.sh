@@ -1,0 +1,45 @@
+# Unicast discovery of a secured run (sourced by run_scenario.sh and multinode.sh).
+#
+# No Discovery Server (Fast DDS 2.9's aborts secured), no multicast: every participant has
+# a fixed RTPS participant id, which fixes its ports, and announces itself to the peers it
+# is given. Fast DDS 2.9 ignores a handshake from a participant it has not discovered
+# (eProsima/Fast-DDS#5071), so both sides of every pair announce themselves to each other.
+#   grid_sim (id 0) and the utility (id 1): to each other;
+#   group g of up to GEI_DDS_HOUSES_PER_GROUP houses (default 10): grid_sim's participant
+#     for it (id 2+2g) and the utility's (id 3+2g), on the hubs' address, to the group's
+#     houses and to each other (common/dds/HouseParticipants.h);
+#   a house: to its group's two, from id 2+2*groups on its own address.
+# Houses never discover each other, and each hears the endpoints of a few houses only.
+#
+#   unicast_layout DOMAIN HUB_ADDRESS HOUSE=ADDRESS...   (houses in scenario order)
+# sets layout_id[NAME], layout_peers[NAME] (GEI_DDS_PARTICIPANT_ID, GEI_DDS_PEERS) and
+# layout_groups[grid_sim|utility] (GEI_DDS_GROUPS) for NAME grid_sim, utility, house_ID.
+# Returns 2 with a message when the ids run out (at most 119 per address and domain).
+unicast_layout() {
+  local domain="$1" hub="$2"; shift 2
+  local per="${GEI_DDS_HOUSES_PER_GROUP:-10}"
+  [[ "$per" =~ ^[1-9][0-9]*$ ]] || { echo "GEI_DDS_HOUSES_PER_GROUP='$per': expected a positive integer" >&2; return 2; }
+  local groups=$(( ($# + per - 1) / per )) first i=0 g h addr id entry
+  first=$(( 2 + 2 * groups ))
+  layout_port() { echo $(( 7400 + 250 * domain + 10 + 2 * $1 )); }
+  declare -gA layout_id=() layout_peers=() layout_groups=()
+  layout_id[grid_sim]=0; layout_peers[grid_sim]="$hub:$(layout_port 1)"
+  layout_id[utility]=1; layout_peers[utility]="$hub:$(layout_port 0)"
+  local -A next_id=()
+  local -a members=() member_peers=()
+  for entry in "$@"; do
+    h="${entry%%=*}"; addr="${entry#*=}"
+    id=${next_id[$addr]:-$first}; next_id[$addr]=$(( id + 1 ))
+    (( id <= 118 )) || { echo "more than $(( 118 - first + 1 )) houses on $addr: RTPS participant ids run out (id 119 is the dashboard's; use more nodes or a larger GEI_DDS_HOUSES_PER_GROUP)" >&2; return 2; }
+    g=$(( i / per ))
+    layout_id[house_$h]=$id
+    layout_peers[house_$h]="$hub:$(layout_port $(( 2 + 2 * g ))),$hub:$(layout_port $(( 3 + 2 * g )))"
+    members[g]+="${members[g]:+,}$h"
+    member_peers[g]+="${member_peers[g]:+,}$addr:$(layout_port "$id")"
+    i=$(( i + 1 ))
+  done
+  for (( g = 0; g < groups; g++ )); do
+    layout_groups[grid_sim]+="${layout_groups[grid_sim]:+;}$(( 2 + 2 * g ))/${members[g]}/${member_peers[g]},$hub:$(layout_port $(( 3 + 2 * g )))"
+    layout_groups[utility]+="${layout_groups[utility]:+;}$(( 3 + 2 * g ))/${members[g]}/${member_peers[g]},$hub:$(layout_port $(( 2 + 2 * g )))"
+  done
+}
