@@ -207,8 +207,12 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
       throw std::runtime_error("GEI_DDS_PEERS and GEI_DISCOVERY_SERVER are both set: choose one way of discovery");
     const char* nic = env("GEI_DDS_INTERFACE");
     useUnicastDiscovery(qos, options.domain_id, id, peers, nic != nullptr ? nic : "127.0.0.1");
+    description_ = "unicast discovery as RTPS participant " + std::to_string(id) + " (" + std::to_string(peers.size()) + " peers)";
   } else if (const char* ds = env("GEI_DISCOVERY_SERVER")) {
     useDiscoveryServer(qos, ds);
+    description_ = std::string("Discovery Server ") + ds;
+  } else {
+    description_ = "simple discovery";
   }
   std::string security_dir = options.security_dir;
   std::string identity = options.identity;
@@ -216,7 +220,12 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
     security_dir = d;
     if (const char* i = env("GEI_SECURITY_IDENTITY"); identity.empty() && i != nullptr) identity = i;
   }
-  if (!security_dir.empty()) useSecurity(qos, security_dir, identity.empty() ? options.name : identity);
+  if (!security_dir.empty()) {
+    useSecurity(qos, security_dir, identity.empty() ? options.name : identity);
+    description_ += ", DDS Security as '" + (identity.empty() ? options.name : identity) + "'";
+  } else {
+    description_ += ", no DDS Security";
+  }
   participant_ = factory->create_participant(static_cast<DomainId_t>(options.domain_id), qos);
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create DDS participant '" + options.name + "' on domain " +

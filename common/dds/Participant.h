@@ -50,6 +50,9 @@ class Participant {
   Participant& operator=(const Participant&) = delete;
 
   const std::string& name() const { return name_; }
+  // How it discovers and whether it is secured, for the process's log: e.g. "unicast
+  // discovery as RTPS participant 0 (2 peers), DDS Security as 'grid_sim'".
+  const std::string& description() const { return description_; }
   eprosima::fastdds::dds::DomainParticipant& domain() { return *participant_; }
   // The publisher / subscriber of a DDS partition ("" is the default one), created on first
   // use: a writer reaches only the readers of its partition.
@@ -76,6 +79,7 @@ class Participant {
                                                eprosima::fastdds::dds::TypeSupport& type);
 
   std::string name_;
+  std::string description_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;    // by partition
   std::map<std::string, eprosima::fastdds::dds::Subscriber*> subscribers_;  // by partition

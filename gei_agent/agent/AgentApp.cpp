@@ -53,6 +53,7 @@ int AgentApp::run(const std::atomic<bool>& stop) {
 
   const std::string me = "house_" + std::to_string(house_id_);
   dds::Participant participant({options_.domain_id, me, options_.qos_file});
+  log_->info("DDS: {}", participant.description());
   dds::Reader<SimClockPubSubType> clock_in(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kHouseClockPartition));
   dds::HouseReader<MeterStatusPubSubType> status_in(participant, "MeterStatus", house_id_);
   dds::HouseReader<DispatchSignalPubSubType> dispatch_in(participant, "DispatchSignal", house_id_);

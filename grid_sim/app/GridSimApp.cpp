@@ -77,6 +77,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   // The houses' topics: on this participant, or on one per group of houses (unicast
   // discovery, HouseParticipants.h), each with its own clock writer for its houses.
   dds::HouseParticipants houses(participant, me, house_ids);
+  log_->info("DDS: {}; the houses' topics on {} participant(s)", participant.description(), houses.all().size());
   std::vector<std::unique_ptr<dds::Writer<SimClockPubSubType>>> clock_to_houses;
   for (auto* p : houses.all())
     clock_to_houses.push_back(std::make_unique<dds::Writer<SimClockPubSubType>>(

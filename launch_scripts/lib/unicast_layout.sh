@@ -8,7 +8,8 @@
 #   group g of up to GEI_DDS_HOUSES_PER_GROUP houses (default 10): grid_sim's participant
 #     for it (id 2+2g) and the utility's (id 3+2g), on the hubs' address, to the group's
 #     houses and to each other (common/dds/HouseParticipants.h);
-#   a house: to its group's two, from id 2+2*groups on its own address.
+#   a house: to its group's two; ids from 2 on its own address (after the hubs' ids on
+#     the hubs' address).
 # Houses never discover each other, and each hears the endpoints of a few houses only.
 #
 #   unicast_layout DOMAIN HUB_ADDRESS HOUSE=ADDRESS...   (houses in scenario order)
@@ -20,7 +21,6 @@ unicast_layout() {
   local per="${GEI_DDS_HOUSES_PER_GROUP:-10}"
   [[ "$per" =~ ^[1-9][0-9]*$ ]] || { echo "GEI_DDS_HOUSES_PER_GROUP='$per': expected a positive integer" >&2; return 2; }
   local groups=$(( ($# + per - 1) / per )) first i=0 g h addr id entry
-  first=$(( 2 + 2 * groups ))
   layout_port() { echo $(( 7400 + 250 * domain + 10 + 2 * $1 )); }
   declare -gA layout_id=() layout_peers=() layout_groups=()
   layout_id[grid_sim]=0; layout_peers[grid_sim]="$hub:$(layout_port 1)"
@@ -29,6 +29,7 @@ unicast_layout() {
   local -a members=() member_peers=()
   for entry in "$@"; do
     h="${entry%%=*}"; addr="${entry#*=}"
+    [[ "$addr" == "$hub" ]] && first=$(( 2 + 2 * groups )) || first=2
     id=${next_id[$addr]:-$first}; next_id[$addr]=$(( id + 1 ))
     (( id <= 118 )) || { echo "more than $(( 118 - first + 1 )) houses on $addr: RTPS participant ids run out (id 119 is the dashboard's; use more nodes or a larger GEI_DDS_HOUSES_PER_GROUP)" >&2; return 2; }
     g=$(( i / per ))

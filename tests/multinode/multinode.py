@@ -8,6 +8,7 @@ available, every test runs.
 import json
 import os
 import pathlib
+import shutil
 import signal
 import subprocess
 import sys
@@ -166,20 +167,61 @@ def test_interrupted():
     print("PASS multinode interrupted, then a clean run")
 
 
+def default_run():
+    return pathlib.Path(os.environ["GEI_MULTINODE_OUT"]) if "GEI_MULTINODE_OUT" in os.environ else None
+
+
 def test_default():
-    """The default scenario over 4 nodes: the paper's narrative holds."""
+    """The default scenario over 4 nodes, secured: it runs to the end with the houses spread
+    over nodes 1-3 (its narrative and its security are checked by the next two tests)."""
     skip_unless_namespaces()
-    m = multinode(DEFAULT, 4, out=pathlib.Path(os.environ["GEI_MULTINODE_OUT"]) if "GEI_MULTINODE_OUT" in os.environ else None)
-    p = subprocess.run([sys.executable, str(ROOT / "tests/e2e/check_paper_narrative.py"), str(m)], text=True)
-    check(p.returncode == 0, "the paper's narrative checks fail on the 4-node run")
+    out = default_run()
+    if out is not None and out.exists():
+        shutil.rmtree(out)
+    m = multinode(DEFAULT, 4, "--secure", out=out)
     counts = {}
     for k in node_map(m).values():
         counts[k] = counts.get(k, 0) + 1
     check(sorted(counts) == [1, 2, 3], f"houses on nodes 1-3: {counts}")
+    absent = json.loads((m / "summary.json").read_text())["absent_houses"]
+    check(absent == [], f"houses absent: {absent}")
     print(f"PASS multinode default (houses per node {counts})")
 
 
-TESTS = {f.__name__[5:]: f for f in (test_small, test_small_secure, test_node_map_and_bad_input, test_cut_link, test_interrupted, test_default)}
+def test_default_narrative():
+    """The paper's narrative holds on the 4-node secured default run."""
+    skip_unless_namespaces()
+    m = default_run()
+    check(m is not None and (m / "summary.json").is_file(), f"no recorded multinode default run in {m}")
+    p = subprocess.run([sys.executable, str(ROOT / "tests/e2e/check_paper_narrative.py"), str(m)], text=True)
+    check(p.returncode == 0, "the paper's narrative checks fail on the 4-node secured run")
+    print("PASS multinode default narrative")
+
+
+def test_default_secured():
+    """Every process of the 4-node default run was secured under its own identity, and each
+    house's key and private log stayed on its node."""
+    skip_unless_namespaces()
+    m = default_run()
+    check(m is not None and (m / "summary.json").is_file(), f"no recorded multinode default run in {m}")
+    where = node_map(m)
+    logs = {"grid_sim": m / "logs/grid_sim.log", "utility": m / "logs/utility.log"}
+    logs.update({f"house_{h}": m / f"nodes/{k}/logs/house_{h}.log" for h, k in where.items()})
+    for name, log in logs.items():
+        text = log.read_text() if log.is_file() else ""
+        check(f"DDS Security as '{name}'" in text, f"{log} does not say it ran secured as '{name}'")
+    for h, k in where.items():
+        check((m / f"nodes/{k}/security/house_{h}/key.pem").is_file(), f"house {h}'s key on node {k}")
+        check((m / f"nodes/{k}/houses/house_{h}.csv").is_file(), f"house {h}'s private log on node {k}")
+        for other in (1, 2, 3):
+            if other != k:
+                check(not (m / f"nodes/{other}/security/house_{h}").exists(), f"house {h}'s key also on node {other}")
+                check(not (m / f"nodes/{other}/houses/house_{h}.csv").exists(), f"house {h}'s log also on node {other}")
+    print(f"PASS multinode default secured ({len(logs)} processes under their own identities)")
+
+
+TESTS = {f.__name__[5:]: f for f in (test_small, test_small_secure, test_node_map_and_bad_input, test_cut_link, test_interrupted,
+                                     test_default, test_default_narrative, test_default_secured)}
 
 if __name__ == "__main__":
     if len(sys.argv) != 2 or sys.argv[1] not in TESTS:

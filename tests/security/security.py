@@ -96,7 +96,12 @@ def secured_and_plain(domain_plain, domain_secure):
     plain = run(FIVE, domain_plain)
     plain_payloads = cap.stop()
     cap = LoopbackCapture(domain_secure)
-    secure = run(FIVE, domain_secure, "--secure")
+    # Groups of 2 houses: the hubs carry the five houses' topics on three participants each.
+    os.environ["GEI_DDS_HOUSES_PER_GROUP"] = "2"
+    try:
+        secure = run(FIVE, domain_secure, "--secure")
+    finally:
+        del os.environ["GEI_DDS_HOUSES_PER_GROUP"]
     secure_payloads = cap.stop()
     return plain, plain_payloads, secure, secure_payloads
 
@@ -105,6 +110,10 @@ def test_wire_and_results():
     """--secure: the same files as a plain run; its datagrams carry no range value in clear."""
     plain, plain_payloads, secure, secure_payloads = secured_and_plain(161, 162)
     check_lockstep_sequence(secure)
+    for hub in ("grid_sim", "utility"):
+        log = (secure / f"logs/{hub}.log").read_text()
+        check(f"DDS Security as '{hub}'; the houses' topics on 3 participant(s)" in log,
+              f"{hub} did not carry the houses' topics on 3 secured participants (groups of 2)")
     files = check_same_results(plain, secure)
     values = recorded_pairs(plain)
     check(len(values) > 20, f"only {len(values)} range value pairs recorded")

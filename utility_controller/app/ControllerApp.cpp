@@ -83,6 +83,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
   dds::Participant participant(mine);
   // The houses' topics: on this participant, or on one per group of houses (HouseParticipants.h).
   dds::HouseParticipants houses(participant, mine, scenario_.houseIds());
+  log_->info("DDS: {}; the houses' topics on {} participant(s)", participant.description(), houses.all().size());
   // Samples are queued on the receive thread. This thread wakes for the clock and the
   // GridState (`bell`); the 85 ranges of a step wait quietly (`ranges_bell` is never waited
   // on): they were all written before grid_sim ends phase 2, and woke it 30 times a step.
