@@ -15,6 +15,10 @@
 #   --secure                  DDS Security as run_scenario.sh --secure (files in DIR/security,
 #                             each house's key also copied to its node's folder); unicast
 #                             discovery between the hubs and the houses, no Discovery Server
+#   --discovery server|unicast   the Discovery Server on node 0 (default), or the unicast
+#                             discovery of --secure without security (launch_scripts/lib/
+#                             unicast_layout.sh: the hubs carry the houses on one participant
+#                             per group of 10)
 #   --subnet A.B.C            the /24 for the nodes (default: the first of 10.213.0 ..
 #                             10.250.0 that this machine neither routes nor uses)
 #   --cut-node n --cut-at-step K [--cut-steps M]
@@ -28,14 +32,14 @@
 # are removed on exit, Ctrl-C and failure. Needs root and network namespaces (exit 2).
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,29p' "$0"; }
+usage() { sed -n '2,33p' "$0"; }
 die() { echo "multinode.sh: $*" >&2; exit 2; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 [[ "$1" != -* ]] || { echo "multinode.sh: unknown option '$1' (the SCENARIO file comes first)" >&2; usage >&2; exit 2; }
 scenario="$1"; shift
 nodes=3; out=""; node_map=""; controller=""; bin="$root/build/bin"; utility_opts=(); subnet=""
-cut_node=""; cut_at=""; cut_steps=1; loss_node=""; loss_pct=""; rate_node=""; rate_kbit=""; secure=0
+cut_node=""; cut_at=""; cut_steps=1; loss_node=""; loss_pct=""; rate_node=""; rate_kbit=""; secure=0; discovery=""
 need() { [[ $# -ge 2 && -n "$2" ]] || die "option $1 needs a value"; }
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -46,6 +50,7 @@ while [[ $# -gt 0 ]]; do
     --bin) need "$@"; bin="$2"; shift 2 ;;
     --utility-opt) need "$@"; utility_opts+=("$2"); shift 2 ;;
     --secure) secure=1; shift ;;
+    --discovery) need "$@"; discovery="$2"; shift 2 ;;
     --subnet) need "$@"; subnet="$2"; shift 2 ;;
     --cut-node) need "$@"; cut_node="$2"; shift 2 ;;
     --cut-at-step) need "$@"; cut_at="$2"; shift 2 ;;
@@ -63,6 +68,9 @@ is_uint() { [[ "$1" =~ ^[0-9]+$ ]]; }
 [[ -f "$scenario" ]] || die "scenario file '$scenario' not found"
 is_uint "$nodes" && (( nodes >= 2 && nodes <= 200 )) || die "--nodes expects an integer in 2..200, got '$nodes'"
 [[ -z "$controller" || "$controller" == greedy || "$controller" == mpc ]] || die "--controller expects greedy or mpc, got '$controller'"
+[[ -z "$discovery" || "$discovery" == server || "$discovery" == unicast ]] || die "--discovery expects server or unicast, got '$discovery'"
+[[ $secure -eq 0 || "$discovery" != server ]] || die "--secure discovers by unicast (Fast DDS 2.9's Discovery Server aborts secured), not --discovery server"
+(( secure == 1 )) && discovery=unicast || discovery="${discovery:-server}"
 if [[ -n "$cut_node$cut_at" ]]; then
   is_uint "$cut_node" && (( cut_node < nodes )) || die "--cut-node expects a node in 0..$((nodes - 1)), got '$cut_node'"
   is_uint "$cut_at" || die "--cut-at-step expects a step number >= 0, got '$cut_at'"
@@ -191,23 +199,29 @@ for h in $houses; do
 done
 { echo "house,node,address"; for h in $houses; do echo "$h,${node_of[$h]},$(addr_of "${node_of[$h]}")"; done; } > "$out/node_map.csv"
 
-# Secure mode: unicast discovery with fixed ports (launch_scripts/lib/unicast_layout.sh),
+# Unicast discovery (always with --secure): fixed ports (launch_scripts/lib/unicast_layout.sh),
 # the hubs' participants on node 0 and each house's on its node; houses are grouped node by
 # node, so that a group's hub participants talk to one node.
 if [[ $secure -eq 1 ]]; then
   "$root/launch_scripts/make_security.sh" "$scenario" "$out/security" --bin "$bin" > "$out/logs/make_security.out" 2>&1 ||
     { cat "$out/logs/make_security.out" >&2; exit 2; }
+fi
+if [[ "$discovery" == unicast ]]; then
   source "$root/launch_scripts/lib/unicast_layout.sh"
   entries=()
   for k in $(seq 1 $((nodes - 1))); do
     for h in $houses; do [[ "${node_of[$h]}" == "$k" ]] && entries+=("$h=$(addr_of "$k")"); done
   done
-  unicast_layout "$domain" "$(addr_of 0)" "${entries[@]}" || die "the secured layout does not fit (see above)"
+  unicast_layout "$domain" "$(addr_of 0)" "${entries[@]}" || die "the unicast layout does not fit (see above)"
 fi
 start() {  # node, name, dir, command...
   local k="$1" name="$2" dir="$3"; shift 3
   mkdir -p "$dir/logs"
   local how=(GEI_DISCOVERY_SERVER="$ds")
+  if [[ "$discovery" == unicast ]]; then
+    how=(GEI_DDS_PEERS="${layout_peers[$name]}" GEI_DDS_PARTICIPANT_ID="${layout_id[$name]}"
+         GEI_DDS_GROUPS="${layout_groups[$name]:-}")
+  fi
   if [[ $secure -eq 1 ]]; then
     local sec="$out/security"
     if [[ "$name" == house_* ]]; then
@@ -215,8 +229,7 @@ start() {  # node, name, dir, command...
       sec="$dir/security"
       cp -r "$out/security/$name" "$sec/"
     fi
-    how=(GEI_SECURITY_DIR="$sec" GEI_DDS_PEERS="${layout_peers[$name]}" GEI_DDS_PARTICIPANT_ID="${layout_id[$name]}"
-         GEI_DDS_GROUPS="${layout_groups[$name]:-}")
+    how+=(GEI_SECURITY_DIR="$sec")
   fi
   ip netns exec "$(ns_of "$k")" env "${how[@]}" GEI_DDS_INTERFACE="$(addr_of "$k")" \
     "$@" > "$dir/logs/$name.out" 2>&1 &
@@ -233,7 +246,7 @@ if [[ $secure -eq 1 ]]; then
   done
 fi
 ds_pid=""
-if [[ $secure -eq 0 ]]; then
+if [[ "$discovery" == server ]]; then
   # The server binary itself (not the python wrapper), so that its PID is the process.
   ip netns exec "$(ns_of 0)" fast-discovery-server -i 0 -l "$(addr_of 0)" -p "$ds_port" > "$out/logs/discovery_server.out" 2>&1 &
   ds_pid=$!

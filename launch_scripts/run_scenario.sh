@@ -4,7 +4,9 @@
 # Options:
 #   --controller greedy|mpc   override the scenario's controller
 #   --domain N                DDS domain id (default: derived from this script's PID)
-#   --discovery server|simple Fast DDS Discovery Server (default) or simple multicast discovery
+#   --discovery server|simple|unicast   Fast DDS Discovery Server (default), simple
+#                             multicast discovery, or the unicast discovery of --secure
+#                             without security (launch_scripts/lib/unicast_layout.sh)
 #   --ds-port P               discovery server port (default 11811 + domain)
 #   --bin DIR                 where the executables are (default build/bin)
 #   --skip-house ID           fault injection: never start this house's agent
@@ -32,7 +34,7 @@
 # its PID. Exit code: 0 when every process ended well, else the first failure's code.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,33p' "$0"; }
+usage() { sed -n '2,35p' "$0"; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 [[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
 [[ "$1" != -* ]] || { echo "run_scenario.sh: unknown option '$1' (the SCENARIO file comes first)" >&2; usage >&2; exit 2; }
@@ -74,7 +76,7 @@ while [[ $# -gt 0 ]]; do
 done
 [[ -n "$out" ]] || { echo "run_scenario.sh: --out DIR is required" >&2; exit 2; }
 [[ -f "$scenario" ]] || { echo "run_scenario.sh: scenario file '$scenario' not found" >&2; exit 2; }
-[[ "$discovery" == server || "$discovery" == simple ]] || { echo "run_scenario.sh: --discovery expects server or simple, got '$discovery'" >&2; exit 2; }
+[[ "$discovery" =~ ^(server|simple|unicast)$ ]] || { echo "run_scenario.sh: --discovery expects server, simple or unicast, got '$discovery'" >&2; exit 2; }
 bad() { echo "run_scenario.sh: $1" >&2; exit 2; }
 for who in "${!kill_step[@]}"; do
   [[ "$who" =~ ^house_[0-9]+$ || "$who" == utility || "$who" == grid_sim || "$who" == discovery ]] ||
@@ -82,7 +84,7 @@ for who in "${!kill_step[@]}"; do
   [[ "${kill_step[$who]}" =~ ^[0-9]+$ ]] || bad "--kill $who needs --kill-at-step K with K a step number (0-based), got '${kill_step[$who]}'"
   if [[ "$who" == discovery ]]; then
     [[ -z "${kill_phase[$who]:-}" ]] || bad "--kill discovery takes no --kill-phase (it is killed when step K begins)"
-    [[ $secure -eq 0 && "$discovery" == server ]] || bad "--kill discovery needs the Discovery Server (not --secure or --discovery simple)"
+    [[ $secure -eq 0 && "$discovery" == server ]] || bad "--kill discovery needs the Discovery Server (not --secure or --discovery simple|unicast)"
   elif [[ "$who" == grid_sim ]]; then
     kill_phase[$who]="${kill_phase[$who]:-ranges}"
     [[ "${kill_phase[$who]}" =~ ^(ranges|plan|operation)$ ]] ||
@@ -129,12 +131,14 @@ if [[ $secure -eq 1 ]]; then
   "$root/launch_scripts/make_security.sh" "$scenario" "$security_dir" --bin "$bin" > "$out/logs/make_security.out" 2>&1 ||
     { cat "$out/logs/make_security.out" >&2; exit 2; }
   export GEI_SECURITY_DIR="$(cd "$security_dir" && pwd)"
-  # Unicast discovery (launch_scripts/lib/unicast_layout.sh): fixed ports, each house
-  # announced to its group's two hub participants and they to it.
+  discovery=unicast  # secured, always (Fast DDS 2.9's Discovery Server aborts secured)
+fi
+if [[ "$discovery" == unicast ]]; then
+  # Fixed ports (launch_scripts/lib/unicast_layout.sh), each house announced to its group's
+  # two hub participants and they to it.
   source "$root/launch_scripts/lib/unicast_layout.sh"
   entries=(); for h in $houses; do entries+=("$h=127.0.0.1"); done
   unicast_layout "$domain" 127.0.0.1 "${entries[@]}" || exit 2
-  discovery=unicast
 elif [[ "$discovery" == server ]]; then
   # The server binary itself (not the fastdds python wrapper), so that its PID is the
   # process to stop.
@@ -148,7 +152,7 @@ declare -A cmd_of=() restarts_of=()
 start() {  # name, command...  (a restart of the same name keeps its participant id)
   local name="$1"; shift
   cmd_of[$name]="$(printf '%q ' "$@")"
-  if [[ $secure -eq 1 ]]; then
+  if [[ "$discovery" == unicast ]]; then
     export GEI_DDS_PARTICIPANT_ID=${layout_id[$name]} GEI_DDS_PEERS="${layout_peers[$name]}"
     export GEI_DDS_GROUPS="${layout_groups[$name]:-}"
   fi

@@ -141,9 +141,18 @@ def check_lockstep_sequence(r):
 
 
 def test_deterministic():
-    """Two runs of the same scenario and seed: identical files but for wall-clock fields."""
-    files = check_same_results(run(FIVE, 132), run(FIVE, 133))
-    print(f"PASS deterministic ({len(files)} CSV files and summary.json identical)")
+    """Two runs of the same scenario and seed, one over the Discovery Server, one by unicast
+    discovery with the houses on three participants of each hub (groups of 2): identical
+    files but for wall-clock fields."""
+    os.environ["GEI_DDS_HOUSES_PER_GROUP"] = "2"
+    try:
+        unicast = run(FIVE, 133, "--discovery", "unicast")
+    finally:
+        del os.environ["GEI_DDS_HOUSES_PER_GROUP"]
+    check("the houses' topics on 3 participant(s)" in (unicast / "logs/grid_sim.log").read_text(),
+          "grid_sim did not carry the houses on 3 participants")
+    files = check_same_results(run(FIVE, 132), unicast)
+    print(f"PASS deterministic ({len(files)} CSV files and summary.json identical; Discovery Server and unicast)")
 
 
 def check_same_results(a, b):
