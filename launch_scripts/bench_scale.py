@@ -8,6 +8,7 @@ shared library pages count once), house CPU per step and whole-run wall time.
 Prints its figures and asserts nothing. Needs root (network namespaces).
 
   launch_scripts/bench_scale.sh [--sizes 1,2,4] [--out DIR] [--bin DIR] [--only coordination|mpc]
+                                [--discovery server|unicast] [--secure]
 """
 import argparse
 import json
@@ -53,8 +54,8 @@ def scenario(k, out_dir, changes):
     return path
 
 
-def run(sc, out, nodes, binary):
-    cmd = [str(ROOT / "launch_scripts/multinode.sh"), str(sc), "--nodes", str(nodes), "--out", str(out), "--bin", str(binary)]
+def run(sc, out, nodes, binary, how):
+    cmd = [str(ROOT / "launch_scripts/multinode.sh"), str(sc), "--nodes", str(nodes), "--out", str(out), "--bin", str(binary), *how]
     t0 = time.time()
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     peak_pss, house_cpu = {}, {}
@@ -85,6 +86,9 @@ def main():
     ap.add_argument("--out", type=pathlib.Path, help="keep the runs here (default: a temporary folder)")
     ap.add_argument("--bin", type=pathlib.Path, default=ROOT / "build/bin", help="the executables")
     ap.add_argument("--only", choices=("coordination", "mpc"), help="one of the two runs per size")
+    ap.add_argument("--discovery", choices=("server", "unicast"), default="server",
+                    help="multinode.sh --discovery: the Discovery Server, or unicast with the houses grouped on the hubs")
+    ap.add_argument("--secure", action="store_true", help="multinode.sh --secure (unicast discovery, DDS Security)")
     a = parse_args(ap)
     try:
         sizes = [int(x) for x in a.sizes.split(",")]
@@ -99,14 +103,16 @@ def main():
         return 2
     out = a.out or pathlib.Path(tempfile.mkdtemp(prefix="gei_scale_"))
     out.mkdir(parents=True, exist_ok=True)
-    print(f"bench_scale: {time.strftime('%Y-%m-%d %H:%M')}, {os.cpu_count()} cores, load {loadavg()}; runs in {out}")
+    how = ["--secure"] if a.secure else ["--discovery", a.discovery]
+    print(f"bench_scale: {time.strftime('%Y-%m-%d %H:%M')}, {os.cpu_count()} cores, load {loadavg()}; "
+          f"{'secured' if a.secure else a.discovery + ' discovery'}; runs in {out}")
     for k in sizes:
         houses = 85 * k
         nodes = 1 + math.ceil(houses / HOUSES_PER_NODE)
         print(f"{houses} houses ({k} per load bus), {nodes} nodes")
         if a.only in (None, "coordination"):
             sc = scenario(k, out, [(r"^gei_penetration_pct: .*$", "gei_penetration_pct: 0"), (r"^controller: .*$", "controller: greedy")])
-            rc, wall, s, pss, n, _ = run(sc, out / f"coord_x{k}", nodes, a.bin)
+            rc, wall, s, pss, n, _ = run(sc, out / f"coord_x{k}", nodes, a.bin, how)
             if rc != 0 or s is None:
                 print(f"  coordination run failed (exit code {rc}); logs in {out / f'coord_x{k}'}")
             else:
@@ -117,7 +123,7 @@ def main():
         if a.only in (None, "mpc"):
             sc = scenario(k, out, [(r"^gei_penetration_pct: .*$", "gei_penetration_pct: 100"), (r"^controller: .*$", "controller: mpc")])
             run_dir = out / f"mpc_x{k}"
-            rc, wall, s, pss, n, cpu = run(sc, run_dir, nodes, a.bin)
+            rc, wall, s, pss, n, cpu = run(sc, run_dir, nodes, a.bin, how)
             if rc != 0 or s is None:
                 print(f"  MPC run failed (exit code {rc}); logs in {run_dir}")
                 continue
