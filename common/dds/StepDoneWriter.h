@@ -22,6 +22,7 @@ class StepDoneWriter {
     d.note(note.substr(0, 250));
     return writer_.write(d);
   }
+  int matched() const { return writer_.matched(); }
 
  private:
   Writer<gei::msg::StepDonePubSubType> writer_;

@@ -111,6 +111,8 @@ struct RuntimeSpec {
   // How long a house or the utility waits for grid_sim's clock to come back (a cut link,
   // a lease run out) before it gives up.
   double restart_grace_s = keyDefault("runtime", "restart_grace_s");
+  // How long a starting house waits for its endpoints to match before it joins again.
+  double join_wait_s = keyDefault("runtime", "join_wait_s");
 };
 
 struct Scenario {

@@ -136,6 +136,9 @@ inline constexpr ScenarioKey kScenarioKeys[] = {
     numberKey("runtime", "restart_grace_s", "s", 0, 86400, 300,
               "how long a house or the utility waits for grid_sim's clock to come back (a cut link, a lease run "
               "out) before it gives up"),
+    numberKey("runtime", "join_wait_s", "s", 1, 3600, 30,
+              "how long a starting house waits for grid_sim and the utility to match its endpoints before it "
+              "joins again with a new participant (three times, then it goes on)"),
 
     numberKey("mpc", "time_limit_s", "s", 0.1, 3600, 45,
               "CBC's time limit per step; the incumbent is kept when it is reached (utility_controller "

@@ -254,6 +254,7 @@ Scenario loadScenario(const std::string& path) {
     s.runtime.plan_deadline_s = r.number("plan_deadline_s");
     s.runtime.pacing_s = r.number("pacing_s");
     s.runtime.restart_grace_s = r.number("restart_grace_s");
+    s.runtime.join_wait_s = r.number("join_wait_s");
   }
 
   if (top.has("mpc")) {

@@ -2,7 +2,11 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <memory>
 #include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include <unistd.h>
 
@@ -15,6 +19,12 @@
 namespace gei::agent {
 
 using namespace std::chrono;
+
+namespace {
+// How many times a house joins again when grid_sim and the utility have not matched its
+// endpoints within runtime.join_wait_s (then it goes on as it is).
+constexpr int kJoinRetries = 3;
+}  // namespace
 using gei::msg::DispatchSignalPubSubType;
 using gei::msg::FlexibilityRangePubSubType;
 using gei::msg::MeterReadingPubSubType;
@@ -27,21 +37,55 @@ AgentApp::AgentApp(const runtime::NodeOptions& options, scenario::Scenario scena
       house_(std::move(house)), log_(std::move(log)), faults_(faults) {}
 
 namespace {
+// The house's participant and its endpoints.
+struct HouseBus {
+  HouseBus(const runtime::NodeOptions& o, int house_id, const std::string& me)
+      : participant({o.domain_id, me, o.qos_file}),
+        clock_in(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kHouseClockPartition)),
+        status_in(participant, "MeterStatus", house_id),
+        dispatch_in(participant, "DispatchSignal", house_id),
+        // Everything a house writes goes on its own topics, so that a permission names them.
+        range_out(participant, dds::houseTopic("FlexibilityRange", house_id), dds::EndpointOptions::profileOf("FlexibilityRange")),
+        meter_out(participant, dds::houseTopic("MeterReading", house_id), dds::EndpointOptions::profileOf("MeterReading")),
+        done_out(participant, me, dds::houseTopic("StepDone", house_id)) {}
+  // The peers' endpoints not matched yet: grid_sim's clock, status, reading, range and
+  // StepDone readers or writers, the utility's dispatch writer and range reader.
+  std::vector<std::string> unmatched() const {
+    std::vector<std::string> missing;
+    if (clock_in.matched() < 1) missing.push_back("grid_sim's clock");
+    if (status_in.matched() < 1) missing.push_back("grid_sim's MeterStatus");
+    if (meter_out.matched() < 1) missing.push_back("grid_sim's MeterReading reader");
+    if (done_out.matched() < 1) missing.push_back("grid_sim's StepDone reader");
+    if (dispatch_in.matched() < 1) missing.push_back("the utility's DispatchSignal");
+    if (range_out.matched() < 2) missing.push_back("a FlexibilityRange reader (grid_sim's and the utility's)");
+    return missing;
+  }
+  dds::Participant participant;
+  dds::Reader<SimClockPubSubType> clock_in;
+  dds::HouseReader<MeterStatusPubSubType> status_in;
+  dds::HouseReader<DispatchSignalPubSubType> dispatch_in;
+  dds::Writer<FlexibilityRangePubSubType> range_out;
+  dds::Writer<MeterReadingPubSubType> meter_out;
+  dds::StepDoneWriter done_out;
+};
+
 // The loop's outbox: the house's own topics.
 class DdsOutbox : public HouseOutbox {
  public:
-  DdsOutbox(dds::Writer<FlexibilityRangePubSubType>& range_out, dds::Writer<MeterReadingPubSubType>& meter_out,
-            dds::StepDoneWriter& done_out)
-      : range_out_(range_out), meter_out_(meter_out), done_out_(done_out) {}
-  bool range(const gei::msg::FlexibilityRange& r) override { return range_out_.write(r); }
-  bool reading(const gei::msg::MeterReading& m) override { return meter_out_.write(m); }
-  bool done(int step, int phase, bool ok, const std::string& note) override { return done_out_.write(step, phase, ok, note); }
+  explicit DdsOutbox(HouseBus& bus) : bus_(bus) {}
+  bool range(const gei::msg::FlexibilityRange& r) override { return bus_.range_out.write(r); }
+  bool reading(const gei::msg::MeterReading& m) override { return bus_.meter_out.write(m); }
+  bool done(int step, int phase, bool ok, const std::string& note) override { return bus_.done_out.write(step, phase, ok, note); }
 
  private:
-  dds::Writer<FlexibilityRangePubSubType>& range_out_;
-  dds::Writer<MeterReadingPubSubType>& meter_out_;
-  dds::StepDoneWriter& done_out_;
+  HouseBus& bus_;
 };
+
+std::string joined(const std::vector<std::string>& parts) {
+  std::string out;
+  for (const auto& p : parts) out += (out.empty() ? "" : ", ") + p;
+  return out;
+}
 }  // namespace
 
 int AgentApp::run(const std::atomic<bool>& stop) {
@@ -52,19 +96,33 @@ int AgentApp::run(const std::atomic<bool>& stop) {
   bool closed = false;
 
   const std::string me = "house_" + std::to_string(house_id_);
-  dds::Participant participant({options_.domain_id, me, options_.qos_file});
-  log_->info("DDS: {}", participant.description());
-  dds::Reader<SimClockPubSubType> clock_in(participant, "SimClock", dds::EndpointOptions::inPartition(dds::kHouseClockPartition));
-  dds::HouseReader<MeterStatusPubSubType> status_in(participant, "MeterStatus", house_id_);
-  dds::HouseReader<DispatchSignalPubSubType> dispatch_in(participant, "DispatchSignal", house_id_);
-  // Everything a house writes goes on its own topics, so that a permission names them.
-  dds::Writer<FlexibilityRangePubSubType> range_out(participant, dds::houseTopic("FlexibilityRange", house_id_),
-                                                    dds::EndpointOptions::profileOf("FlexibilityRange"));
-  dds::Writer<MeterReadingPubSubType> meter_out(participant, dds::houseTopic("MeterReading", house_id_),
-                                                dds::EndpointOptions::profileOf("MeterReading"));
-  dds::StepDoneWriter done_out(participant, me, dds::houseTopic("StepDone", house_id_));
-  DdsOutbox outbox(range_out, meter_out, done_out);
+  // Joins the bus and waits until grid_sim and the utility match every endpoint. A secured
+  // pair whose handshake stalls in Fast DDS 2.9 never matches (one house of 85, now and
+  // then, unheard by the utility for a whole run): a new participant gets new handshakes.
+  auto bus = std::make_unique<HouseBus>(options_, house_id_, me);
+  log_->info("DDS: {}", bus->participant.description());
+  for (int attempt = 1;; ++attempt) {
+    const auto until = steady_clock::now() + duration_cast<steady_clock::duration>(duration<double>(scenario_.runtime.join_wait_s));
+    while (!bus->unmatched().empty() && steady_clock::now() < until && !stop.load())
+      std::this_thread::sleep_for(milliseconds(50));
+    if (stop.load()) return kExitInterrupted;
+    const auto missing = bus->unmatched();
+    if (missing.empty()) break;
+    if (attempt > kJoinRetries) {
+      log_->warn("still not matched with {} after {} attempts; going on (grid_sim counts it absent if it is not heard)",
+                 joined(missing), attempt);
+      break;
+    }
+    log_->warn("not matched with {} after {:.0f} s; joining the bus again with a new participant", joined(missing), scenario_.runtime.join_wait_s);
+    bus.reset();
+    bus = std::make_unique<HouseBus>(options_, house_id_, me);
+  }
+  DdsOutbox outbox(*bus);
   HouseLoop loop(scenario_, house_id_, *house_, *log_, outbox, options_.out_dir, faults_);
+  auto& clock_in = bus->clock_in;
+  auto& status_in = bus->status_in;
+  auto& dispatch_in = bus->dispatch_in;
+  auto& done_out = bus->done_out;
 
   const std::string kind = house_->hasGei() ? "gei" : "passive";
   // The pid makes each process's "ready" its own: a resumed grid_sim tells a restart from history.

@@ -9,6 +9,7 @@ import json
 import os
 import pathlib
 import subprocess
+import time
 import sys
 import tempfile
 
@@ -186,6 +187,38 @@ def test_house_never_starts():
     print("PASS house never starts")
 
 
+def test_house_joins_again():
+    """A house whose endpoints the utility never matches (there is none) says what is
+    unmatched, joins the bus again with a new participant runtime.join_wait_s later, three
+    times, then goes on; stopped by its PID."""
+    sc = variant([("startup_deadline_s: 15", "startup_deadline_s: 15\n  join_wait_s: 1")], "join")
+    out = pathlib.Path(tempfile.mkdtemp(prefix="gei_run_"))
+    bin_dir = ROOT / "build/bin"
+    env = {k: v for k, v in os.environ.items() if not k.startswith("GEI_")}
+    common = ["--scenario", str(sc), "--domain", "139", "--out", str(out)]
+    procs = [subprocess.Popen([str(bin_dir / "grid_sim"), "run", *common], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT),
+             subprocess.Popen([str(bin_dir / "gei_agent"), "run", *common, "--house", "59"], env=env,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)]
+    log = out / "logs/house_59.log"
+    try:
+        deadline = time.time() + 30
+        while time.time() < deadline and "going on" not in (log.read_text() if log.exists() else ""):
+            time.sleep(0.5)
+    finally:
+        for p in procs:
+            p.kill()
+            p.wait()
+    text = log.read_text() if log.exists() else ""
+    again = text.count("joining the bus again with a new participant")
+    check(again == 3, f"joined again {again} times, expected 3:\n{text}")
+    check("not matched with the utility's DispatchSignal, a FlexibilityRange reader" in text,
+          "the log names what the utility did not match")
+    check("still not matched with the utility's DispatchSignal" in text and "after 4 attempts; going on" in text,
+          "after its retries it goes on, and says so")
+    check("grid_sim's clock" not in text, "grid_sim matched every endpoint of the house")
+    print("PASS house joins again (3 times, then goes on)")
+
+
 def test_house_dies_mid_run():
     """A house killed mid-run is named at the next barrier deadline; the run goes on."""
     sc = variant([("pacing_s: 0", "pacing_s: 1.5"), ("phase_deadline_s: 10", "phase_deadline_s: 3")], "dies")
@@ -272,7 +305,7 @@ def test_bad_scenario_exit_code():
 
 
 TESTS = {f.__name__[5:]: f for f in (test_lockstep_sequence, test_deterministic, test_house_never_starts, test_mpc_repair, test_gfm_trip,
-                                     test_house_dies_mid_run, test_bad_scenario_exit_code)}
+                                     test_house_dies_mid_run, test_house_joins_again, test_bad_scenario_exit_code)}
 
 if __name__ == "__main__":
     if len(sys.argv) != 2 or sys.argv[1] not in TESTS:
