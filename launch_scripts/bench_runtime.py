@@ -113,14 +113,15 @@ def main():
         print(f"bench_runtime: unknown option {' '.join(sys.argv[1:])!r} (expected --secure or nothing)", file=sys.stderr)
         return 2
     secure = len(sys.argv) > 1
-    for mode in ([False, True] if secure else [False]):
+    modes = [False, True] if secure else [False]
+    for mode in modes:
         got = coordination(mode)
         if got is None:
             return 1
         report(*got)
-    if secure:
-        return 0
-    return idle()
+    for mode in modes:
+        idle(mode)
+    return 0
 
 
 def report(rc, wall, s, rss_kb, n, out, secure):
@@ -140,17 +141,16 @@ def report(rc, wall, s, rss_kb, n, out, secure):
     print(f"  summed peak RSS of all processes: {rss_kb / 1024 / 1024:.2f} GiB")
 
 
-def idle():
-    print("bench_runtime: idle CPU between steps (pacing 6 s per step, 4 steps)")
+def idle(secure):
+    print(f"bench_runtime: idle CPU between steps (pacing 6 s per step, 4 steps), {'secured' if secure else 'plain'}")
     sc = variant([("gei_penetration_pct: 100", "gei_penetration_pct: 0"), ("controller: mpc ", "controller: greedy "),
                   ('end: "13:00"', 'end: "10:00"'),
                   ("pacing_s: 0 ", "pacing_s: 6 ")])
-    rc, wall, s, _, n, idle, out = run(sc, 151, watch_idle=True)
-    if idle is not None:
-        print(f"  summed CPU of {n} processes while idle: {100 * idle:.0f} % of one core")
+    rc, wall, s, _, n, cpu, out = run(sc, 153 if secure else 151, watch_idle=True, secure=secure)
+    if cpu is not None:
+        print(f"  summed CPU of {n} processes while idle: {100 * cpu:.0f} % of one core")
     else:
         print(f"  idle CPU not measured (exit code {rc}); logs in {out}/logs")
-    return 0
 
 
 if __name__ == "__main__":
