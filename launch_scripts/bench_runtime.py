@@ -94,7 +94,7 @@ def coordination(secure):
     label = "secured (--secure)" if secure else "plain"
     print(f"bench_runtime: default scenario, 85 passive houses, greedy baseline (coordination only), {label}")
     sc = variant([("gei_penetration_pct: 100", "gei_penetration_pct: 0"), ("controller: mpc ", "controller: greedy ")])
-    rc, wall, s, rss_kb, n, _, out = run(sc, 152 if secure else 150, secure=secure)
+    rc, wall, s, rss_kb, n, _, out = run(sc, 52 if secure else 150, secure=secure)
     if s is None:
         print(f"  run failed (exit code {rc}); logs in {out}/logs")
         return None
@@ -146,7 +146,7 @@ def idle(secure):
     sc = variant([("gei_penetration_pct: 100", "gei_penetration_pct: 0"), ("controller: mpc ", "controller: greedy "),
                   ('end: "13:00"', 'end: "10:00"'),
                   ("pacing_s: 0 ", "pacing_s: 6 ")])
-    rc, wall, s, _, n, cpu, out = run(sc, 153 if secure else 151, watch_idle=True, secure=secure)
+    rc, wall, s, _, n, cpu, out = run(sc, 53 if secure else 151, watch_idle=True, secure=secure)
     if cpu is not None:
         print(f"  summed CPU of {n} processes while idle: {100 * cpu:.0f} % of one core")
     else:

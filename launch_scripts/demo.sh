@@ -85,7 +85,7 @@ if [[ $live -eq 1 ]]; then
   [[ -x "$root/build/bin/dashboard" ]] || die "$root/build/bin/dashboard missing; run launch_scripts/setup.sh"
   # The run's DDS domain, chosen here so that the dashboard can join it.
   if [[ -z "$domain" ]]; then
-    domain=$(( ($$ % 200) + 20 ))
+    domain=$(( ($$ % 80) + 20 ))
     extra+=(--domain "$domain")
   fi
   dash_env=()

@@ -173,7 +173,7 @@ for k in $(seq 0 $((nodes - 1))); do
 done
 
 houses=$("$bin/grid_sim" houses --scenario "$scenario") || exit 2
-domain=$(( (tag % 200) + 20 ))
+domain=$(( (tag % 80) + 20 ))
 ds_port=$(( 11811 + domain ))
 ds="$(addr_of 0):$ds_port"
 

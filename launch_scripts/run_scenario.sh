@@ -39,7 +39,7 @@ usage() { sed -n '2,35p' "$0"; }
 [[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
 [[ "$1" != -* ]] || { echo "run_scenario.sh: unknown option '$1' (the SCENARIO file comes first)" >&2; usage >&2; exit 2; }
 scenario="$1"; shift
-out=""; controller=""; domain=$(( ($$ % 200) + 20 )); discovery=server; ds_port=""
+out=""; controller=""; domain=$(( ($$ % 80) + 20 )); discovery=server; ds_port=""
 bin="$root/build/bin"; skip_house=""; kill_house=""; kill_after=""; utility_opts=(); secure=0; security_dir=""
 restart_max=0; absent_house=""; absent_steps=""
 # Kills by process name (--kill is repeatable; the options after it set its step, phase, restart).

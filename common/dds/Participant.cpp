@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <mutex>
 
 #include <stdexcept>
@@ -145,6 +146,21 @@ eprosima::fastrtps::rtps::Locator_t ipv4Locator(const std::string& address, int 
   return l;
 }
 
+// A fixed port inside the machine's ephemeral range (net.ipv4.ip_local_port_range) can be
+// taken by any socket's random port first; Fast DDS then listens elsewhere and the peers'
+// announcements to the fixed port are lost, so that some pairs never match (seen at
+// domain 152: one to six of 85 houses unmatched in two of ten secured runs).
+void checkOutsideEphemeralRange(int port, int domain_id) {
+  std::ifstream range("/proc/sys/net/ipv4/ip_local_port_range");
+  int lo = 0, hi = 0;
+  if (!(range >> lo >> hi) || port < lo || port > hi) return;
+  const int highest_domain = (lo - 1 - (7400 + 10 + 2 * 119 + 1)) / 250;
+  throw std::runtime_error("unicast discovery on domain " + std::to_string(domain_id) + " listens on port " +
+                           std::to_string(port) + ", inside this machine's ephemeral port range " + std::to_string(lo) +
+                           "-" + std::to_string(hi) + " (net.ipv4.ip_local_port_range), where any socket may take it: "
+                           "use a domain id from 0 to " + std::to_string(highest_domain));
+}
+
 // Simple discovery by unicast only: announcements go to the peers' locators, this
 // participant listens on its own address at the well-known port of its id, no multicast.
 void useUnicastDiscovery(DomainParticipantQos& qos, int domain_id, int participant_id,
@@ -165,6 +181,9 @@ void useUnicastDiscovery(DomainParticipantQos& qos, int domain_id, int participa
     }
     b.initialPeersList.push_back(ipv4Locator(peer.substr(0, colon), port, "GEI_DDS_PEERS entry '" + peer + "'"));
   }
+  // The metatraffic port and the user-data port after it.
+  checkOutsideEphemeralRange(metatrafficPort(domain_id, participant_id) + 1, domain_id);
+  checkOutsideEphemeralRange(metatrafficPort(domain_id, participant_id), domain_id);
   b.metatrafficMulticastLocatorList.clear();
   b.metatrafficUnicastLocatorList.clear();
   b.metatrafficUnicastLocatorList.push_back(

@@ -22,6 +22,14 @@ unicast_layout() {
   [[ "$per" =~ ^[1-9][0-9]*$ ]] || { echo "GEI_DDS_HOUSES_PER_GROUP='$per': expected a positive integer" >&2; return 2; }
   local groups=$(( ($# + per - 1) / per )) first i=0 g h addr id entry
   layout_port() { echo $(( 7400 + 250 * domain + 10 + 2 * $1 )); }
+  # The fixed ports must lie outside the ephemeral range, where any socket may take them
+  # first (Fast DDS then listens elsewhere and some pairs never match).
+  local lo hi
+  if read -r lo hi < /proc/sys/net/ipv4/ip_local_port_range 2>/dev/null &&
+     (( $(layout_port 119) + 1 >= lo && $(layout_port 0) <= hi )); then
+    echo "domain $domain: unicast discovery listens on ports $(layout_port 0)-$(( $(layout_port 119) + 1 )), inside this machine's ephemeral port range $lo-$hi (net.ipv4.ip_local_port_range): use a domain id from 0 to $(( (lo - 7650) / 250 ))" >&2
+    return 2
+  fi
   declare -gA layout_id=() layout_peers=() layout_groups=()
   layout_id[grid_sim]=0; layout_peers[grid_sim]="$hub:$(layout_port 1)"
   layout_id[utility]=1; layout_peers[utility]="$hub:$(layout_port 0)"

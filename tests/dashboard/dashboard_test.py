@@ -287,7 +287,7 @@ def test_secure():
     observer identity: it sees the run's steps as recorded."""
     import json
     sc = variant([("pacing_s: 0", "pacing_s: 1")], "secure")
-    domain = 197
+    domain = 97  # unicast ports below the ephemeral range
     sec = pathlib.Path(tempfile.mkdtemp(prefix="gei_dash_sec_")) / "security"
     p = subprocess.run([str(ROOT / "launch_scripts/make_security.sh"), str(sc), str(sec)], stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, text=True, timeout=120)

@@ -147,7 +147,7 @@ def test_deterministic():
     files but for wall-clock fields."""
     os.environ["GEI_DDS_HOUSES_PER_GROUP"] = "2"
     try:
-        unicast = run(FIVE, 133, "--discovery", "unicast")
+        unicast = run(FIVE, 33, "--discovery", "unicast")  # ports below the ephemeral range
     finally:
         del os.environ["GEI_DDS_HOUSES_PER_GROUP"]
     check("the houses' topics on 3 participant(s)" in (unicast / "logs/grid_sim.log").read_text(),

@@ -108,7 +108,7 @@ def secured_and_plain(domain_plain, domain_secure):
 
 def test_wire_and_results():
     """--secure: the same files as a plain run; its datagrams carry no range value in clear."""
-    plain, plain_payloads, secure, secure_payloads = secured_and_plain(161, 162)
+    plain, plain_payloads, secure, secure_payloads = secured_and_plain(61, 62)
     check_lockstep_sequence(secure)
     for hub in ("grid_sim", "utility"):
         log = (secure / f"logs/{hub}.log").read_text()
@@ -136,6 +136,16 @@ def test_bad_security_dir():
     check(r.returncode == 2, f"make_security.sh without DIR: exit {r.returncode}")
     r = subprocess.run([str(ROOT / "launch_scripts/make_security.sh"), str(d / "nope.yaml"), str(d)], capture_output=True, text=True)
     check(r.returncode == 2 and "not found" in r.stderr, f"missing scenario: {r.returncode} {r.stderr!r}")
+    # Fixed unicast ports inside the ephemeral range are refused before anything starts.
+    lo, hi = (int(x) for x in pathlib.Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split())
+    domain = (lo - 7400) // 250 + 1
+    if 7400 + 250 * domain + 10 <= hi and domain <= 232:
+        out = pathlib.Path(tempfile.mkdtemp(prefix="gei_run_"))
+        r = subprocess.run([str(ROOT / "launch_scripts/run_scenario.sh"), str(FIVE), "--out", str(out), "--secure",
+                            "--domain", str(domain)], capture_output=True, text=True, timeout=120)
+        check(r.returncode == 2 and "inside this machine's ephemeral port range" in r.stderr,
+              f"--secure on domain {domain}: exit {r.returncode}, {r.stderr!r}")
+        check(not (out / "logs/grid_sim.log").exists(), "a process started all the same")
     print("PASS bad security input")
 
 

@@ -12,7 +12,7 @@
 #include "idl/GeiTopicsPubSubTypes.h"
 
 namespace {
-constexpr int kDomain = 183;
+constexpr int kDomain = 64;  // unicast ports below the ephemeral range
 const std::string kQos = "data/dds/gei_qos.xml";
 
 std::string port(int id) { return "127.0.0.1:" + std::to_string(gei::dds::metatrafficPort(kDomain, id)); }

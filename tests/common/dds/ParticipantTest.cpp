@@ -4,6 +4,9 @@
 
 #include "common/dds/Participant.h"
 
+#include <fstream>
+#include <stdexcept>
+
 namespace {
 constexpr int kDomain = 173;
 const std::string kQos = "data/dds/gei_qos.xml";
@@ -16,4 +19,21 @@ TEST(dds_Participant, UsesTheProfilesUdpTransportAndLeaseNotTheFactoryDefault) {
   ASSERT_EQ(qos.transport().user_transports.size(), 1u);
   EXPECT_EQ(qos.wire_protocol().builtin.discovery_config.leaseDuration.seconds, 10);
   EXPECT_EQ(qos.name().to_string(), "house_1");
+}
+
+TEST(dds_Participant, AFixedPortInsideTheEphemeralRangeIsRefused) {
+  std::ifstream range("/proc/sys/net/ipv4/ip_local_port_range");
+  int lo = 0, hi = 0;
+  if (!(range >> lo >> hi)) GTEST_SKIP() << "no ephemeral port range to check against";
+  const int domain = (lo - 7400) / 250 + 1;  // its ports start inside the range
+  if (domain > 232 || gei::dds::metatrafficPort(domain, 0) > hi) GTEST_SKIP() << "no domain's ports in " << lo << "-" << hi;
+  gei::dds::ParticipantOptions o{domain, "house_1", kQos};
+  o.participant_id = 0;
+  o.peers = {"127.0.0.1:7410"};
+  try {
+    gei::dds::Participant p(o);
+    FAIL() << "a participant on domain " << domain << " was created";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("ephemeral port range"), std::string::npos) << e.what();
+  }
 }

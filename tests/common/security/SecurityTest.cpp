@@ -26,7 +26,7 @@ using Range = gei::msg::FlexibilityRangePubSubType;
 
 namespace {
 
-constexpr int kDomain = 187;
+constexpr int kDomain = 63;  // unicast ports below the ephemeral range
 const std::string kQos = "data/dds/gei_qos.xml";
 const std::string kScenario = "tests/data/scenarios/five_houses.yaml";  // houses 38, 50, 59, 90, 99
 
