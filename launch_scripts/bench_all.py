@@ -7,7 +7,8 @@ each was made and the machine's load at the time; prints the table in Markdown.
     bench_all.py [--run DIR] [--multinode-run DIR] [--skip-runtime]
 
 --run: a recorded default run (summary.json; default: build/e2e_default_run, the one the
-test suite records); --multinode-run: a recorded multinode.sh default run. A figure with
+test suite records); --multinode-run: a recorded multinode.sh default run (default:
+build/multinode_default_run, the test suite's, secured over 4 nodes). A figure with
 no recorded run says so. The machine is shared: compare the load column before figures.
 """
 import argparse
@@ -106,10 +107,10 @@ def recorded_rows(run_dir, multinode_dir):
     else:
         rows.append(("default run, 85 houses, MPC", "no recorded run (pass --run DIR)", None, "-", cmd))
     m_path = multinode_dir / "summary.json" if multinode_dir else None
-    cmd = "launch_scripts/multinode.sh data/scenarios/ieee123_blackstart.yaml --nodes 4 --out DIR"
+    cmd = "launch_scripts/multinode.sh data/scenarios/ieee123_blackstart.yaml --nodes 4 --secure --out DIR"
     if m_path and m_path.exists():
         s = json.loads(m_path.read_text())
-        rows.append(("default run over 4 namespace nodes: restored load, start-up",
+        rows.append(("default run over 4 namespace nodes, secured: restored load, start-up",
                      f"{s['restored_load_kwh']:.1f} kWh, {s['timing']['startup_s']:.1f} s", None, when(m_path), cmd))
     else:
         rows.append(("default run over 4 namespace nodes", "no recorded run (pass --multinode-run DIR)", None, "-", cmd))
@@ -127,7 +128,8 @@ def recorded_rows(run_dir, multinode_dir):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--run", type=pathlib.Path, default=ROOT / "build/e2e_default_run", help="a recorded default run")
-    ap.add_argument("--multinode-run", type=pathlib.Path, default=None, help="a recorded multinode.sh default run")
+    ap.add_argument("--multinode-run", type=pathlib.Path, default=ROOT / "build/multinode_default_run",
+                    help="a recorded multinode.sh default run (default: the test suite's, secured over 4 nodes)")
     ap.add_argument("--skip-runtime", action="store_true", help="without bench_runtime.sh (about a minute)")
     a = parse_args(ap)
     for exe in ("bench_powerflow", "bench_dynamics", "bench_house"):
