@@ -38,12 +38,14 @@ int main(int argc, char** argv) {
   std::string crash_at;
   run->add_option("--crash-at", crash_at, "K:plan: kill -9 itself at step K before planning (fault injection)");
   bool resume = false;  // a restart goes on from OUT/utility.state whenever it is there
-  run->add_flag("--resume", resume, "a restart: go on from OUT/utility.state (also without this flag when the file is there)");
+  run->add_flag("--resume", resume, "a restart: go on from OUT/utility.state (also without this flag when the file is "
+                                    "there), joining once the dead process's 10 s DDS lease has run out");
   int plan_exit_code = gei::kExitOk;
   gei::milp::addPlanCommand(app, plan_exit_code);
   try {
     app.parse(argc, argv);
     if (!crash_at.empty()) faults.crash_step = gei::runtime::parseCrashAt(crash_at, {{"plan", 3}}).step;
+    faults.resume = resume;
   } catch (const CLI::ParseError& e) {
     return gei::commandLineExitCode(app, e);
   }

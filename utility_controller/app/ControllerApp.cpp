@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <set>
+#include <thread>
 
 #include <unistd.h>
 
@@ -38,6 +39,9 @@ std::string checkRange(const scenario::Scenario& s, int house_id, const std::vec
 }
 
 namespace {
+
+// A resumed utility joins once the dead one's participant lease (10 s) has run out.
+constexpr double kResumeWaitS = 12;
 
 state::GridSnapshot toSnapshot(const scenario::Scenario& s, const GridState& g) {
   state::GridSnapshot out;
@@ -79,6 +83,16 @@ ControllerApp::ControllerApp(const runtime::NodeOptions& options, scenario::Scen
 
 int ControllerApp::run(const std::atomic<bool>& stop) {
   const std::string me = "utility";
+  if (faults_.resume) {
+    // As a resumed grid_sim: joining while the dead utility's participant (same name, its
+    // 10 s lease, data/dds/gei_qos.xml) is still known left two houses' range writers
+    // unmatched for the rest of a default run; they went unserved and their load drop was
+    // not in the plan (RoCoF 2.08 Hz/s at 11:30).
+    log_->info("resuming: waiting {:.0f} s for the previous utility's lease to run out", kResumeWaitS);
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<int>(kResumeWaitS * 1000));
+    while (std::chrono::steady_clock::now() < until && !stop.load()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (stop.load()) return kExitInterrupted;
+  }
   const dds::ParticipantOptions mine{options_.domain_id, me, options_.qos_file};
   dds::Participant participant(mine);
   // The houses' topics: on this participant, or on one per group of houses (HouseParticipants.h).

@@ -33,6 +33,8 @@ struct PolicyState {
 // kill -9 of itself at step crash_step before planning (fault injection; -1: never).
 struct ControllerFaults {
   int crash_step = -1;
+  // A restart (--resume): join once the dead process's participant lease has run out.
+  bool resume = false;
 };
 
 class ControllerApp {
