@@ -211,11 +211,12 @@ def test_house_joins_again():
     text = log.read_text() if log.exists() else ""
     again = text.count("joining the bus again with a new participant")
     check(again == 3, f"joined again {again} times, expected 3:\n{text}")
-    check("not matched with the utility's DispatchSignal, a FlexibilityRange reader" in text,
-          "the log names what the utility did not match")
-    check("still not matched with the utility's DispatchSignal" in text and "after 4 attempts; going on" in text,
-          "after its retries it goes on, and says so")
-    check("grid_sim's clock" not in text, "grid_sim matched every endpoint of the house")
+    last = [line for line in text.splitlines() if "still not matched with" in line]
+    check(len(last) == 1 and "after 4 attempts; going on" in last[0], f"after its retries it goes on, and says so:\n{text}")
+    # By then grid_sim (which is there) has matched everything; the utility (which is not) nothing.
+    grid_sim_endpoints = ("grid_sim's clock", "grid_sim's MeterStatus", "grid_sim's MeterReading", "grid_sim's StepDone")
+    check("the utility's DispatchSignal, a FlexibilityRange reader" in last[0] and not any(e in last[0] for e in grid_sim_endpoints),
+          f"the last attempt names the utility's endpoints only: {last[0]}")
     print("PASS house joins again (3 times, then goes on)")
 
 
