@@ -235,7 +235,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
     if (!missing.empty()) {
       std::string list;
       for (int id : missing) list += " " + std::to_string(id);
-      log_->warn("step {}: no valid range from houses{}; they are not served", k, list);
+      log_->warn("step {}: no valid range from houses{}; those not served now are not picked up", k, list);
     }
     if (!have_grid) {
       log_->error("step {}: no GridState; publishing no plan", k);

@@ -30,6 +30,24 @@ milp::PhaseSet phasesOf(const std::vector<int>& phases) {
 }
 }  // namespace
 
+std::optional<state::FlexRange> heldRange(const milp::BlackStartPlan& previous, const std::string& house_id,
+                                          SimSeconds t0_s, int n) {
+  if (previous.dt_s <= 0 || t0_s < previous.t0_s) return std::nullopt;
+  const auto shift = static_cast<size_t>((t0_s - previous.t0_s) / previous.dt_s);
+  for (const auto& h : previous.houses) {
+    if (h.id != house_id || h.dispatch_kw.empty()) continue;
+    state::FlexRange r;
+    for (int j = 0; j < n; ++j) {
+      // Past the previous horizon's end its last interval is repeated.
+      const size_t at = std::min(shift + static_cast<size_t>(j), h.dispatch_kw.size() - 1);
+      r.lower_kw.push_back(h.dispatch_kw[at]);
+      r.upper_kw.push_back(h.dispatch_kw[at]);
+    }
+    return r;
+  }
+  return std::nullopt;
+}
+
 MpcPolicy::MpcPolicy(const scenario::Scenario& s, MpcOptions options, std::shared_ptr<spdlog::logger> log)
     : s_(s), options_(std::move(options)), log_(std::move(log)) {
   const auto feeder = feeder::loadDss(s.feeder_file);
@@ -155,23 +173,34 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     in.pvs.push_back(p);
   }
   for (const auto& h : s_.houses) {
+    const bool served_now = std::binary_search(grid.served_houses.begin(), grid.served_houses.end(), h.id);
     auto it = ranges.find(h.id);
-    if (it == ranges.end()) continue;  // no valid range: the house is not planned for
+    std::optional<state::FlexRange> held;
+    if (it == ranges.end()) {
+      // No valid range. A house grid_sim serves now is load on the GFMs whether it is heard
+      // or not: dropping it from the plan would be an unplanned load step (a lost range
+      // writer once broke the RoCoF limit so). It is planned at the previous plan's
+      // dispatch for it; a house that is not served stays out.
+      if (!served_now || !previous_) continue;
+      held = heldRange(*previous_, std::to_string(h.id), grid.time_s, s_.horizon);
+      if (!held) continue;
+    }
+    const state::FlexRange& range = held ? *held : it->second;
     milp::House m;
     m.id = std::to_string(h.id);
     m.bus = busIndex(h.bus);
     m.phases = phasesOf(h.phases);
     m.has_gei = scenario::hasGei(s_, h.id);
     if (m.has_gei) {
-      m.lower_kw = it->second.lower_kw;
-      m.upper_kw = it->second.upper_kw;
+      m.lower_kw = range.lower_kw;
+      m.upper_kw = range.upper_kw;
     } else {
-      m.forecast_kw = it->second.lower_kw;  // a passive house's range is [forecast, forecast]
+      m.forecast_kw = range.lower_kw;  // a passive house's range is [forecast, forecast]
     }
     // Passive houses draw at pf 0.95 (tan(acos(0.95))); GEI houses' inverters supply
     // their reactive power, so their meters show unity power factor.
     m.kvar_per_kw = m.has_gei ? 0.0 : 0.329;
-    m.picked_up_now = std::binary_search(grid.served_houses.begin(), grid.served_houses.end(), h.id);
+    m.picked_up_now = served_now;
     in.houses.push_back(m);
   }
   in.tg.bus = tg_bus_;
@@ -187,6 +216,12 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
 state::PlanDecision MpcPolicy::plan(const state::GridSnapshot& grid, const std::map<int, state::FlexRange>& ranges,
                                     const std::vector<std::vector<double>>& pv) {
   const auto in = buildInput(grid, ranges, pv);
+  std::string unheard;
+  for (int id : grid.served_houses)
+    if (!ranges.count(id)) unheard += " " + std::to_string(id);
+  if (!unheard.empty())
+    log_->warn("step {} mpc: served houses{} sent no range; {}", grid.step, unheard,
+               previous_ ? "planned at the previous plan's dispatch for them" : "no previous plan to hold them at: not planned for");
   if (!options_.snapshot_dir.empty()) {
     milp::writeSnapshot(options_.snapshot_dir + "/step_" + std::to_string(grid.step) + ".json", in);
   }

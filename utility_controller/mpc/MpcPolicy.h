@@ -37,6 +37,12 @@ struct MpcStepStats {
   int repairs = 0;  // re-solves after the first interval failed the frequency check
 };
 
+// What the utility plans for a house that grid_sim serves but that sent no valid range this
+// step: the previous plan's dispatch for it, realigned to the step at t0_s, as a degenerate
+// range [p, p] over n intervals. None when the previous plan has no dispatch for the house.
+std::optional<state::FlexRange> heldRange(const milp::BlackStartPlan& previous, const std::string& house_id,
+                                          SimSeconds t0_s, int n);
+
 class MpcPolicy {
  public:
   MpcPolicy(const scenario::Scenario& s, MpcOptions options, std::shared_ptr<spdlog::logger> log);

@@ -1,1 +1,1 @@
-gei_test(mpc_tests SOURCES PlanVerifierTest.cpp DEPS gei_mpc LABELS milp)
+gei_test(mpc_tests SOURCES PlanVerifierTest.cpp MpcPolicyTest.cpp DEPS gei_mpc LABELS milp)
