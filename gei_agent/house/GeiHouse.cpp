@@ -285,7 +285,10 @@ MeterSample GeiHouse::operate(SimSeconds t_k, bool served, const std::vector<dou
   }
   row.op_source = toString(out.source);
 
-  const PlantStep st = plantStep(p_, state_, actualInputs(p_, d_, t_k, cfg_.dt_s, seed_), 0, firstCommand(out.plan));
+  const HorizonInputs actual = actualInputs(p_, d_, t_k, cfg_.dt_s, seed_);
+  HouseCommand cmd = firstCommand(out.plan);
+  if (track) cmd = trimBatteryToMeter(p_, state_, actual, cmd, check.ref_kw.front());
+  const PlantStep st = plantStep(p_, state_, actual, 0, cmd);
   state_ = st.next;
   last_op_plan_ = out.plan;
   have_op_plan_ = out.source == OpSource::kSolved || out.source == OpSource::kRangeTrajectory;

@@ -88,6 +88,15 @@ PlantStep plantStep(const HouseParams& p, const HouseState& s0, const HorizonInp
   return out;
 }
 
+HouseCommand trimBatteryToMeter(const HouseParams& p, const HouseState& s0, const HorizonInputs& actual,
+                                const HouseCommand& cmd, double target_net_kw) {
+  const PlantStep open_loop = plantStep(p, s0, actual, 0, cmd);
+  HouseCommand trimmed = cmd;
+  // The meter is linear in the battery's power between its limits: one correction is exact.
+  trimmed.battery_kw = open_loop.battery_charge_kw - open_loop.battery_discharge_kw - (open_loop.net_kw - target_net_kw);
+  return trimmed;
+}
+
 HouseCommand safeCommand(const HouseParams& p, const HouseState& s0, const HorizonInputs& in, int j0) {
   HouseCommand c;
   c.hvac_setpoint_c = p.hvac_setpoint_max_c;

@@ -27,6 +27,13 @@ struct PlantStep {
 PlantStep plantStep(const HouseParams& p, const HouseState& s0, const HorizonInputs& in, int j0,
                     const HouseCommand& cmd);
 
+// The command with its battery power trimmed so that the meter shows target_net_kw under
+// the interval's actual inputs: a GEI house's battery inverter holds the meter at the
+// dispatch between plans, taking the load's and PV's departure from their forecast, as far
+// as its power, ramp and energy limits allow (plantStep clips the rest).
+HouseCommand trimBatteryToMeter(const HouseParams& p, const HouseState& s0, const HorizonInputs& actual,
+                                const HouseCommand& cmd, double target_net_kw);
+
 // Safe rule-based command: HVAC at the warmest supply setpoint, heat flow that holds the
 // room inside the band (0.3 K margin), battery ramping to idle, no curtailment.
 HouseCommand safeCommand(const HouseParams& p, const HouseState& s0, const HorizonInputs& in, int j0);

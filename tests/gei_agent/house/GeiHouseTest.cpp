@@ -131,6 +131,23 @@ TEST(house_track, LowerUpperAndMidpointDispatchTracked) {
   std::printf("worst tracking error: %.4f %% of the range width (%s)\n", 100.0 * worst_frac, worst_at.c_str());
 }
 
+// The actual load and PV differ from the forecast (+-5 %); the battery takes the
+// difference, so that the meter shows the dispatch the utility planned with (a dispatch in
+// the middle of the range leaves the battery room both ways).
+TEST(house_track, TheBatteryHoldsTheMeterAtTheDispatchDespiteForecastError) {
+  for (int id : {1, 38, 52, 76, 111}) {
+    GeiHouse h(drawHouseParams(11, id), day(), 11);
+    const gei::SimSeconds t = 10 * 3600;
+    const FlexRange r = h.estimateRange(t);
+    ASSERT_EQ(r.source, RangeSource::kSolved);
+    std::vector<double> ref(12);
+    for (std::size_t j = 0; j < 12; ++j) ref[j] = 0.5 * (r.lower_kw[j] + r.upper_kw[j]);
+    const MeterSample m = h.operate(t, true, &ref);
+    ASSERT_EQ(m.log.mode, "track");
+    EXPECT_NEAR(m.p_kw, ref[0], 1e-6) << "house " << id << " (without the trim the meter is off by the forecast error)";
+  }
+}
+
 TEST(house_agent, StandaloneUntilEnergizedAt10ThenTracks) {
   GeiHouse h(drawHouseParams(11, 38), day(), 11);
   const std::string log_path = "/tmp/house_agent_test_log.csv";
