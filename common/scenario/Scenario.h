@@ -97,6 +97,11 @@ struct MpcSpec {
   // each GFM's apparent power within (1 - capacity_margin) of its rating. grid_sim checks
   // the real limits.
   double frequency_margin = keyDefault("mpc", "frequency_margin");
+  // The stated bound on a realized step's departure from the planned one (PlanVerifier.h's
+  // MismatchSpec): the frequency rows and the plan check hold for every step within it.
+  double mismatch_base_kw = keyDefault("mpc", "mismatch_base_kw");
+  double passive_error_frac = keyDefault("mpc", "passive_error_frac");
+  double mismatch_sigmas = keyDefault("mpc", "mismatch_sigmas");
   double capacity_margin = keyDefault("mpc", "capacity_margin");
   // Each plan's first interval is simulated (VSG dynamics) before it is sent and must
   // keep every frequency limit within (1 - verify_tolerance) of it, or it is repaired.

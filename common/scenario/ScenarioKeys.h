@@ -145,10 +145,20 @@ inline constexpr ScenarioKey kScenarioKeys[] = {
               "--mpc-time-limit overrides)"),
     numberKey("mpc", "rel_gap", "", 0, 1, 0.005, "CBC's relative gap (utility_controller --mpc-gap overrides)"),
     numberKey("mpc", "threads", "", 1, 64, 2, "CBC's threads (whole: a fraction is dropped)", KeyType::kInteger),
-    numberKey("mpc", "frequency_margin", "", 0, 0.9, 0.25,
+    numberKey("mpc", "frequency_margin", "", 0, 0.9, 0.03,
               "the plan keeps RoCoF, nadir, QSS deviation and the frequency band within (1 - frequency_margin) "
-              "of their limits, against what the MPC's lossless model does not see; grid_sim checks the real "
-              "limits"),
+              "of their limits (what the realized steps may differ by is the stated mismatch below); grid_sim "
+              "checks the real limits"),
+    numberKey("mpc", "mismatch_base_kw", "kW", 0, 1000, 1.0,
+              "how far an island's realized GFM output may be from the planned one whatever is served: AC "
+              "losses the lossless model leaves out and GEI houses whose battery is at a limit and cannot hold "
+              "the meter at the dispatch; the frequency rows and the plan check hold for every step within it"),
+    numberKey("mpc", "passive_error_frac", "", 0, 1, 0.05,
+              "each passive house's load may be off its published forecast by up to this fraction, "
+              "independently of the others (the houses' simulated error is uniform within +-5 %)"),
+    numberKey("mpc", "mismatch_sigmas", "", 0, 10, 3,
+              "standard deviations of the passive houses' summed forecast error added to mismatch_base_kw "
+              "(sigma = passive_error_frac / sqrt(3) * sqrt(sum of the served forecasts squared))"),
     numberKey("mpc", "capacity_margin", "", 0, 0.9, 0.15,
               "the plan keeps each GFM's apparent power within (1 - capacity_margin) of its rating"),
     numberKey("mpc", "verify_tolerance", "", 0, 0.5, 0.02,

@@ -264,6 +264,9 @@ Scenario loadScenario(const std::string& path) {
     s.mpc.rel_gap = m.number("rel_gap");
     s.mpc.threads = static_cast<int>(m.number("threads"));
     s.mpc.frequency_margin = m.number("frequency_margin");
+    s.mpc.mismatch_base_kw = m.number("mismatch_base_kw");
+    s.mpc.passive_error_frac = m.number("passive_error_frac");
+    s.mpc.mismatch_sigmas = m.number("mismatch_sigmas");
     s.mpc.capacity_margin = m.number("capacity_margin");
     s.mpc.verify_tolerance = m.number("verify_tolerance");
   }

@@ -7,6 +7,8 @@
 
 #include "common/dynamics/VsgAlgebra.h"
 #include "common/dynamics/VsgResponse.h"
+#include "common/scenario/ScenarioLoader.h"
+#include "utility_controller/mpc/StepMismatch.h"
 
 namespace gei::greedy {
 
@@ -41,7 +43,7 @@ dynamics::VsgParams vsgOf(const scenario::GfmSpec& g) {
 // and, off the TG, the step from the GFMs' present output within the RoCoF, nadir and band
 // limits and the settled frequency within the QSS limit. Empty when safe, else why not.
 std::string islandProblem(const scenario::Scenario& s, const state::GridSnapshot& grid, const std::vector<int>& gfms,
-                          bool tg, const std::array<double, 3>& phase_kw, double pv_kw) {
+                          bool tg, const std::array<double, 3>& phase_kw, double pv_kw, double mismatch_kw) {
   const double cap_keep = 1.0 - s.mpc.capacity_margin, f_keep = 1.0 - s.mpc.frequency_margin;
   double phase_cap = tg ? s.tg.s_rated_kva / 3.0 : 0.0;
   for (int g : gfms) phase_cap += s.gfms[static_cast<std::size_t>(g)].s_rated_kva / 3.0;
@@ -59,15 +61,18 @@ std::string islandProblem(const scenario::Scenario& s, const state::GridSnapshot
   // PVs are curtailed to the least loaded phase (below, in planGreedy).
   const double pv_used = std::min(pv_kw, std::max(0.0, *std::min_element(phase_kw.begin(), phase_kw.end())));
   const double net_kw = std::max(0.0, phase_kw[0] + phase_kw[1] + phase_kw[2] - pv_used);
-  const dynamics::VsgResponse r(eq, net_kw - now_kw, 0.0);
   const auto& lim = s.limits;
   const double nom = dynamics::kNominalFrequencyHz;
-  if (std::abs(r.peakRateHzPerS()) > f_keep * lim.rocof_hz_per_s) return "RoCoF";
-  if (std::max(-r.lowestHz(), r.highestHz()) > f_keep * lim.nadir_max_deviation_hz) return "nadir";
-  if (f_now + r.lowestHz() < nom - f_keep * (nom - lim.frequency_min_hz) ||
-      f_now + r.highestHz() > nom + f_keep * (lim.frequency_max_hz - nom))
-    return "frequency band";
-  if (std::abs(dynamics::qssDeviationHz(net_kw, eq)) > f_keep * lim.qss_max_deviation_hz) return "QSS";
+  // Both ends of the stated mismatch (StepMismatch.h) of the realized step.
+  for (double e : {-mismatch_kw, mismatch_kw}) {
+    const dynamics::VsgResponse r(eq, net_kw - now_kw + e, 0.0);
+    if (std::abs(r.peakRateHzPerS()) > f_keep * lim.rocof_hz_per_s) return "RoCoF";
+    if (std::max(-r.lowestHz(), r.highestHz()) > f_keep * lim.nadir_max_deviation_hz) return "nadir";
+    if (f_now + r.lowestHz() < nom - f_keep * (nom - lim.frequency_min_hz) ||
+        f_now + r.highestHz() > nom + f_keep * (lim.frequency_max_hz - nom))
+      return "frequency band";
+    if (std::abs(dynamics::qssDeviationHz(net_kw + e, eq)) > f_keep * lim.qss_max_deviation_hz) return "QSS";
+  }
   return {};
 }
 
@@ -93,11 +98,19 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
     for (size_t i = 0; i < s.pvs.size(); ++i)
       if (s.pvs[i].block == b && !pv[i].empty()) pv_kw[isl] += std::max(0.0, pv[i][0]);
   };
+  std::map<int, double> passive_sq_kw2;  // the island's passive forecasts squared (StepMismatch.h)
   auto addHouse = [&](const scenario::HouseSpec& h, double sign) {
     const auto kw = housePhaseKw(h, ranges);
     for (int p = 0; p < 3; ++p) phase_kw[island[h.block]][static_cast<std::size_t>(p)] += sign * kw[static_cast<std::size_t>(p)];
+    const double total = kw[0] + kw[1] + kw[2];
+    if (!scenario::hasGei(s, h.id)) passive_sq_kw2[island[h.block]] += sign * total * total;
   };
-  auto safe = [&](int isl) { return islandProblem(s, grid, island_gfms[isl], isl == tg_island, phase_kw[isl], pv_kw[isl]).empty(); };
+  const auto mismatch = mpc::mismatchOf(s.mpc);
+  auto safe = [&](int isl) {
+    return islandProblem(s, grid, island_gfms[isl], isl == tg_island, phase_kw[isl], pv_kw[isl],
+                         mpc::statedMismatchKw(mismatch, passive_sq_kw2[isl]))
+        .empty();
+  };
   for (int b = 0; b < nb; ++b)
     if (energized[b]) addPv(b, island[b]);
   // The houses served now stay served (in blocks still energized).

@@ -129,6 +129,8 @@ std::vector<std::string> validate(const BlackStartInput& in) {
     if (!(g.governor_tau_s > 0)) e.push_back(where("gfms", i, "governor_tau_s") + ": expected > 0");
     if (!(g.e_min_kwh >= 0) || g.e_min_kwh > g.e_max_kwh + 1e-9)
       e.push_back(where("gfms", i, "e_min_kwh") + ": expected 0 <= e_min <= e_max");
+    if (!(g.step_mismatch_kw >= 0) || !std::isfinite(g.step_mismatch_kw))
+      e.push_back(where("gfms", i, "step_mismatch_kw") + ": expected a finite number >= 0");
     if (!(g.first_step_scale > 0) || g.first_step_scale > 1.0)
       e.push_back(where("gfms", i, "first_step_scale") + ": expected in (0, 1]");
     if (!(g.f_min_hz < g.f_max_hz)) e.push_back(where("gfms", i, "f_min_hz/f_max_hz") + ": expected f_min_hz < f_max_hz");

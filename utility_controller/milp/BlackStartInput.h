@@ -113,6 +113,10 @@ struct Gfm {
   // The verifier's cut (PlanVerifier): the first interval's frequency excursions (nadir,
   // band room, RoCoF) are planned within this fraction of what the limits allow.
   double first_step_scale = 1.0;
+  // The stated bound on how far the realized output may be from the planned one in any
+  // interval (kW, >= 0): the response and QSS rows hold for every load step within it
+  // (the MPC states it from the loads it cannot see exactly, MpcPolicy.cpp).
+  double step_mismatch_kw = 0.0;
 };
 
 // Grid-following PV: injects only when its block is energized, up to forecast.

@@ -190,7 +190,7 @@ json snapshotToJson(const BlackStartInput& in) {
                     {"e_max_kwh", g.e_max_kwh}, {"e_now_kwh", g.e_now_kwh}, {"e_min_kwh", g.e_min_kwh},
                     {"h_s", g.h_s}, {"damping_pu", g.damping_pu}, {"droop_pu", g.droop_pu},
                     {"governor_tau_s", g.governor_tau_s}, {"gamma", g.gamma},
-                    {"first_step_scale", g.first_step_scale},
+                    {"first_step_scale", g.first_step_scale}, {"step_mismatch_kw", g.step_mismatch_kw},
                     {"f_nom_hz", g.f_nom_hz}, {"v_ref_pu", g.v_ref_pu},
                     {"rocof_max_hz_per_s", g.rocof_max_hz_per_s}, {"nadir_max_dev_hz", g.nadir_max_dev_hz},
                     {"qss_max_dev_hz", g.qss_max_dev_hz}, {"syn_min_hz", g.syn_min_hz},
@@ -301,7 +301,7 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
   for (std::size_t i = 0; i < gj.size(); ++i) {
     const std::string p = "gfms[" + std::to_string(i) + "]";
     const auto& o = r.object(gj[i], p, {"name", "bus", "s_rated_kva", "e_max_kwh", "e_now_kwh", "e_min_kwh", "h_s",
-                                        "damping_pu", "droop_pu", "governor_tau_s", "gamma", "first_step_scale", "f_nom_hz", "v_ref_pu",
+                                        "damping_pu", "droop_pu", "governor_tau_s", "gamma", "first_step_scale", "step_mismatch_kw", "f_nom_hz", "v_ref_pu",
                                         "rocof_max_hz_per_s", "nadir_max_dev_hz", "qss_max_dev_hz",
                                         "syn_min_hz", "syn_max_hz", "p_now_kw", "f_now_hz", "f_min_hz",
                                         "f_max_hz", "shift_now_hz"});
@@ -318,6 +318,7 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
     g.governor_tau_s = r.number(o, "governor_tau_s", p, g.governor_tau_s);
     g.gamma = r.number(o, "gamma", p);
     g.first_step_scale = r.number(o, "first_step_scale", p, g.first_step_scale);
+    g.step_mismatch_kw = r.number(o, "step_mismatch_kw", p, g.step_mismatch_kw);
     g.f_nom_hz = r.number(o, "f_nom_hz", p, 60.0);
     g.v_ref_pu = r.number(o, "v_ref_pu", p, 1.0);
     g.rocof_max_hz_per_s = r.number(o, "rocof_max_hz_per_s", p);

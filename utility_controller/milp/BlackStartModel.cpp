@@ -764,9 +764,14 @@ class Builder {
   void frequencyBoundary() {
     for (std::size_t g = 0; g < in_.gfms.size(); ++g)
       for (int k = 0; k < n_; ++k) {
+        // Held for every output within the stated mismatch of the planned one; never below
+        // half the limit (the output now may already sit nearer the limit than that).
+        const auto& G = in_.gfms[g];
+        const double room = G.f_nom_hz * G.step_mismatch_kw / (G.s_rated_kva * (G.damping_pu + G.droop_pu));
+        const double qss = std::max(G.qss_max_dev_hz - room, 0.5 * G.qss_max_dev_hz);
         auto& c = milp().columns[ix().gfm[g].dfqss_hz[k]];
-        c.lb = -in_.gfms[g].qss_max_dev_hz;
-        c.ub = in_.gfms[g].qss_max_dev_hz;
+        c.lb = -qss;
+        c.ub = qss;
       }
   }
 
@@ -889,10 +894,9 @@ class Builder {
         stepP(g, k, e, -a);
         const double tol = k == 0 ? in_.options.state_tolerance : 0.0;
         row(tag("RoCoF_frequency", "gfm=" + G.name, k), -tol, tol, e);
-        rowLe(tag("rocof_bound_up", "gfm=" + G.name, k), G.rocof_max_hz_per_s,
-              Expr{}.add(ix().gfm[g].rocof[k], 1.0));
-        rowGe(tag("rocof_bound_lo", "gfm=" + G.name, k), -G.rocof_max_hz_per_s,
-              Expr{}.add(ix().gfm[g].rocof[k], 1.0));
+        const auto [rlo, rhi] = robust(-G.rocof_max_hz_per_s, G.rocof_max_hz_per_s, a, G);
+        rowLe(tag("rocof_bound_up", "gfm=" + G.name, k), rhi, Expr{}.add(ix().gfm[g].rocof[k], 1.0));
+        rowGe(tag("rocof_bound_lo", "gfm=" + G.name, k), rlo, Expr{}.add(ix().gfm[g].rocof[k], 1.0));
         // The rate of a load step and a shift together, at every t (VsgResponse.h): the
         // paper's row above is its t = 0+ value without the shift.
         const double scale = k == 0 ? G.first_step_scale : 1.0;
@@ -901,11 +905,21 @@ class Builder {
           Expr rate;
           stepP(g, k, rate, pts[j].per_kw);
           stepShift(g, k, rate, pts[j].per_hz);
-          row(tag("rocof_response", "gfm=" + G.name + ",point=" + std::to_string(j), k),
-              -scale * G.rocof_max_hz_per_s, scale * G.rocof_max_hz_per_s, rate);
+          const auto [lo, hi] = robust(-scale * G.rocof_max_hz_per_s, scale * G.rocof_max_hz_per_s, pts[j].per_kw, G);
+          row(tag("rocof_response", "gfm=" + G.name + ",point=" + std::to_string(j), k), lo, hi, rate);
         }
       }
     }
+  }
+
+  // A response row's range [lo, hi] on u dP + v d_shift made to hold for every load step
+  // within the GFM's stated mismatch of the planned one: narrowed by |u| E on both sides,
+  // never past the point of the range nearest 0 (no step at all keeps a feasible row: the
+  // mismatch of the loads already served is there whatever the plan does).
+  static std::pair<double, double> robust(double lo, double hi, double per_kw, const Gfm& G) {
+    const double room = std::abs(per_kw) * G.step_mismatch_kw;
+    const double mid = std::clamp(0.0, lo, hi);
+    return {std::min(lo + room, mid), std::max(hi - room, mid)};
   }
 
   // shift_eff[k] - shift_eff[k-1] into e times coef (at k = 0 the shift applied now).
@@ -948,10 +962,9 @@ class Builder {
         stepP(g, k, e, -a);
         const double tol = k == 0 ? in_.options.state_tolerance : 0.0;
         row(tag("nad_frequency", "gfm=" + G.name, k), -tol, tol, e);
-        rowLe(tag("nad_bound_up", "gfm=" + G.name, k), G.nadir_max_dev_hz,
-              Expr{}.add(ix().gfm[g].nadir[k], 1.0));
-        rowGe(tag("nad_bound_lo", "gfm=" + G.name, k), -G.nadir_max_dev_hz,
-              Expr{}.add(ix().gfm[g].nadir[k], 1.0));
+        const auto [nlo, nhi] = robust(-G.nadir_max_dev_hz, G.nadir_max_dev_hz, a, G);
+        rowLe(tag("nad_bound_up", "gfm=" + G.name, k), nhi, Expr{}.add(ix().gfm[g].nadir[k], 1.0));
+        rowGe(tag("nad_bound_lo", "gfm=" + G.name, k), nlo, Expr{}.add(ix().gfm[g].nadir[k], 1.0));
         // The deviation of a load step and a shift together, at every t (VsgResponse.h):
         // within the nadir bound, and, from the previous interval's frequency, inside the
         // absolute band [f_min, f_max] (the relative bound alone lets a step that starts
@@ -974,10 +987,12 @@ class Builder {
             lo = std::max(lo, scale * (G.f_now_hz >= G.f_min_hz ? G.f_min_hz - G.f_now_hz : -out));
             hi = std::min(hi, scale * (G.f_now_hz <= G.f_max_hz ? G.f_max_hz - G.f_now_hz : out));
           }
-          row(tag("nad_response", who, k), lo, hi, dev);
+          const auto [rlo, rhi] = robust(lo, hi, pts[j].per_kw, G);
+          row(tag("nad_response", who, k), rlo, rhi, dev);
           if (band && k > 0) {
             dev.add(ix().gfm[g].f_hz[k - 1], 1.0);
-            row(tag("nad_band", who, k), G.f_min_hz, G.f_max_hz, dev);
+            const double room = std::abs(pts[j].per_kw) * G.step_mismatch_kw;
+            row(tag("nad_band", who, k), G.f_min_hz + room, std::max(G.f_min_hz + room, G.f_max_hz - room), dev);
           }
         }
       }

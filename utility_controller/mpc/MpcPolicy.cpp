@@ -104,6 +104,7 @@ MpcPolicy::MpcPolicy(const scenario::Scenario& s, MpcOptions options, std::share
   verify_limits_.nadir_max_deviation_hz = s.limits.nadir_max_deviation_hz;
   verify_limits_.rocof_hz_per_s = s.limits.rocof_hz_per_s;
   verify_limits_.tolerance = s.mpc.verify_tolerance;
+  verify_limits_.mismatch = mismatchOf(s.mpc);
 }
 
 milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
@@ -202,6 +203,25 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     m.kvar_per_kw = m.has_gei ? 0.0 : 0.329;
     m.picked_up_now = served_now;
     in.houses.push_back(m);
+  }
+  // Each GFM's share (by its droop, D + k_f) of its island's stated mismatch, from the
+  // passive houses served now; the plan check recomputes it with those the plan serves.
+  {
+    auto islandOf = [&](int bus) {
+      const auto& b = in.network.blocks[in.network.buses[bus].block];
+      return b.energized_now ? b.island_now : -1;
+    };
+    std::map<int, double> sq_sum, weight;
+    for (const auto& h : in.houses)
+      if (!h.has_gei && h.picked_up_now && !h.forecast_kw.empty() && islandOf(h.bus) >= 0)
+        sq_sum[islandOf(h.bus)] += h.forecast_kw[0] * h.forecast_kw[0];
+    auto droopWeight = [](const milp::Gfm& g) { return g.s_rated_kva * (g.damping_pu + g.droop_pu); };
+    for (const auto& g : in.gfms) weight[islandOf(g.bus)] += droopWeight(g);
+    for (auto& g : in.gfms) {
+      const int isl = islandOf(g.bus);
+      const double share = isl >= 0 && weight[isl] > 0 ? droopWeight(g) / weight[isl] : 1.0;
+      g.step_mismatch_kw = share * statedMismatchKw(verify_limits_.mismatch, isl >= 0 ? sq_sum[isl] : 0.0);
+    }
   }
   in.tg.bus = tg_bus_;
   in.tg.s_rated_kva = s_.tg.s_rated_kva;

@@ -133,11 +133,21 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
       verdict.gfms[g].f_max_hz = -std::numeric_limits<double>::infinity();
       verdict.gfms[g].f_start_hz = state.f_hz;
     }
-    // Both ends of the step's stated mismatch (one simulation when there is none).
-    std::vector<double> scales{1.0 - lim.step_mismatch};
-    if (lim.step_mismatch > 0.0) scales.push_back(1.0 + lim.step_mismatch);
-    for (double m : scales) {
-      const auto r = dynamics::simulateIsland(units, state, {{0.0, before_kw + m * step_kw}}, o);
+    // Both ends of the island's stated mismatch (one simulation when there is none): the
+    // passive houses the plan serves in interval 1 in this island.
+    double sq_sum = 0;
+    for (std::size_t h = 0; h < in.houses.size() && h < plan.houses.size(); ++h) {
+      const auto& H = in.houses[h];
+      const auto& hp = plan.houses[h];
+      if (H.has_gei || hp.picked_up.empty() || !hp.picked_up[0] || hp.dispatch_kw.empty()) continue;
+      const int b = net.buses[H.bus].block;
+      if (plan.block_energized[b][0] && next.find(b) == roots[isl]) sq_sum += hp.dispatch_kw[0] * hp.dispatch_kw[0];
+    }
+    const double mismatch_kw = statedMismatchKw(lim.mismatch, sq_sum);
+    std::vector<double> ends{step_kw - mismatch_kw};
+    if (mismatch_kw > 0.0) ends.push_back(step_kw + mismatch_kw);
+    for (double end_kw : ends) {
+      const auto r = dynamics::simulateIsland(units, state, {{0.0, before_kw + end_kw}}, o);
       const double keep = 1.0 - lim.tolerance, nom = o.f_nom_hz;
       auto ratio = [&](double excursion, double room) { return room > 0 ? excursion / (keep * room) : 1e9; };
       for (std::size_t j = 0; j < order.size(); ++j) {

@@ -12,6 +12,7 @@
 #include "utility_controller/milp/BlackStartInput.h"
 #include "utility_controller/milp/BlackStartPlan.h"
 #include "utility_controller/milp/BlackStartPlanner.h"
+#include "utility_controller/mpc/StepMismatch.h"
 
 namespace gei::mpc {
 
@@ -23,9 +24,9 @@ struct VerifyLimits {
   double nadir_max_deviation_hz = 0.5;
   double rocof_hz_per_s = 2.0;
   double tolerance = 0.02;
-  // The realized load step may differ from the planned one by this fraction: both ends
-  // are simulated (the response is linear in the step for a given shift).
-  double step_mismatch = 0.0;
+  // The realized load step may differ from the planned one by the stated mismatch of the
+  // island's passive houses served in interval 1: both ends are simulated.
+  MismatchSpec mismatch;
   double sim_dt_s = 0.005;  // as grid_sim (PhysicsOptions::sim_dt_s)
 };
 

@@ -48,7 +48,7 @@ size_t switchNamed(const Fixture& f, const std::string& name) {
 
 TEST(greedy_Policy, FirstStepClosesTheEswsNextToTheGfms) {
   Fixture f;
-  f.houseLoad(0.2);  // B4 has 14 houses: a 2.8 kW step, 0.7 Hz/s on 24.5 kVA (limit 1.5 with the margin)
+  f.houseLoad(0.2);  // B4 has 14 houses: a 2.8 kW step, 0.7 Hz/s on 24.5 kVA (limit 1.94 with the margin)
   const auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
   EXPECT_TRUE(f.closes(p, "S5"));
   EXPECT_TRUE(f.closes(p, "S13"));
@@ -60,15 +60,16 @@ TEST(greedy_Policy, FirstStepClosesTheEswsNextToTheGfms) {
 }
 
 // The safe baseline: B4's 14 houses at 0.5 kW (7 kW) fit in BESS1's rating, but all at
-// once the step's RoCoF (60 x 7 / (2 x 5 x 24.5) = 1.71 Hz/s) breaks the 1.5 Hz/s the MPC's
-// margin allows: the block is energized and its houses come in only while the step stays
-// within it (6.1 kW: 12 houses). A source of twice the inertia takes them all.
+// once, with the stated mismatch (mpc.mismatch_base_kw, 1 kW: every house is GEI), the
+// step's RoCoF (60 x 8 / (2 x 5 x 24.5) = 1.96 Hz/s) breaks the 1.94 Hz/s the MPC's margin
+// allows: the block is energized and its houses come in only while the step plus 1 kW
+// stays within it (6.9 kW: 13 houses). A source of twice the inertia takes them all.
 TEST(greedy_Policy, HousesWhoseStepBreaksTheRocofWait) {
   Fixture f;
   f.houseLoad(0.5);
   auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
   EXPECT_TRUE(f.closes(p, "S5"));
-  EXPECT_EQ(servedIn(f, p, "B4"), 12);
+  EXPECT_EQ(servedIn(f, p, "B4"), 13);
   for (auto& g : f.s.gfms) g.inertia_h_s *= 2.0;
   p = planGreedy(f.s, f.grid, f.ranges, f.pv);
   EXPECT_EQ(servedIn(f, p, "B4"), 14);

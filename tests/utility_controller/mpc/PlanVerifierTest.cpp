@@ -93,6 +93,35 @@ TEST(mpc_verifier, NoRepairLeftSendsTheFallback) {
   EXPECT_EQ(step.result.plan.source, milp::PlanSource::Fallback);
 }
 
+// The MILP's response rows hold for every step within the GFM's stated mismatch: the first
+// step, bound by its nadir row, comes in smaller by exactly that mismatch (the rows are
+// linear in the step), and its far end still keeps the nadir row in simulation.
+TEST(mpc_verifier, AStatedMismatchNarrowsThePlannedStepByItself) {
+  auto f = liveFeeder(0.2);
+  const double free_step = firstStepKw(milp::planStep(f.in).plan);
+  f.in.gfms[0].step_mismatch_kw = 1.5;
+  const auto r = milp::planStep(f.in);
+  ASSERT_EQ(r.plan.source, milp::PlanSource::Milp);
+  EXPECT_NEAR(firstStepKw(r.plan), free_step - 1.5, 0.02 * free_step);
+  auto lim = wide();
+  lim.nadir_max_deviation_hz = 0.2;
+  lim.tolerance = 0.0;
+  lim.mismatch.base_kw = 1.5;
+  const auto v = verifyFirstInterval(f.in, r.plan, lim);
+  EXPECT_TRUE(v.ok) << v.describe();
+  // The plan made without it fails the check that simulates the step 1.5 kW larger.
+  f.in.gfms[0].step_mismatch_kw = 0.0;
+  EXPECT_FALSE(verifyFirstInterval(f.in, milp::planStep(f.in).plan, lim).ok);
+}
+
+// Passive houses' forecast errors add to the stated mismatch as 3 sigma of their sum.
+TEST(mpc_verifier, StatedMismatchOfPassiveHouses) {
+  MismatchSpec m{0.5, 0.05, 3.0};
+  EXPECT_DOUBLE_EQ(statedMismatchKw(m, 0.0), 0.5);
+  // Four 5 kW houses: sigma = 0.05 / sqrt(3) * 10 kW.
+  EXPECT_NEAR(statedMismatchKw(m, 4 * 25.0), 0.5 + 3.0 * 0.05 / std::sqrt(3.0) * 10.0, 1e-12);
+}
+
 TEST(mpc_verifier, AMergeIsSimulatedAsOneIsland) {
   // Two live GFMs in islands 0 and 1 at different frequencies; the plan closes the SSW
   // between them: one island, one nadir, both GFMs share it.
