@@ -8,7 +8,9 @@ output less the output GridState reported) is at least --min-kw in size, the rat
 realized step (dp_kw, from the simulated outputs) to the planned one. Prints per run and
 over all runs: the count, the median, the 5th and 95th percentiles and the extremes of the
 ratio, and the largest absolute difference, for GFMs alone in their island and for merged
-islands apart (in a merged island the GFMs share the step by their droops, not as planned).
+islands apart (in a merged island the GFMs share the step by their droops, not as planned);
+then every island's realized less planned output summed over its GFMs (all step sizes),
+what the MPC's stated mismatch (mpc.mismatch_base_kw, mpc.mismatch_sigmas) bounds.
 """
 import csv
 import math
@@ -87,19 +89,48 @@ def summary(label, xs):
           f"largest difference {worst:.2f} kW")
 
 
+def island_differences(run):
+    """Realized less planned output summed over each island off the TG, per step (kW):
+    what the stated mismatch (mpc.mismatch_base_kw and the passive houses' sigmas) bounds."""
+    with open(run / "frequency_check.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    if rows and "planned_dp_kw" not in rows[0]:
+        return []
+    per_island = {}
+    for r in rows:
+        planned = float(r["planned_dp_kw"]) if r["planned_dp_kw"] not in ("", "nan") else math.nan
+        if r["tg_tied"] == "1" or not math.isfinite(planned):
+            continue
+        per_island[(r["step"], r["island"])] = per_island.get((r["step"], r["island"]), 0.0) + float(r["dp_kw"]) - planned
+    return list(per_island.values())
+
+
+def differences(label, ds):
+    if not ds:
+        print(f"  {label}: none")
+        return
+    a = sorted(abs(d) for d in ds)
+    print(f"  {label}: {len(a)} island steps, |realized - planned| median {statistics.median(a):.2f} kW, "
+          f"p95 {a[min(len(a) - 1, round(0.95 * (len(a) - 1)))]:.2f} kW, max {a[-1]:.2f} kW")
+
+
 def main(argv):
     runs, min_kw = parse(argv)
-    every = []
+    every, every_d = [], []
     for run in runs:
         s = samples(run, min_kw)
+        d = island_differences(run)
         every += s
+        every_d += d
         print(run)
         summary("alone in its island", [(a, b) for m, a, b in s if not m])
         summary("merged island", [(a, b) for m, a, b in s if m])
+        differences("island totals", d)
     if len(runs) > 1:
         print(f"all {len(runs)} runs")
         summary("alone in its island", [(a, b) for m, a, b in every if not m])
         summary("merged island", [(a, b) for m, a, b in every if m])
+        differences("island totals", every_d)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 #pragma once
 // Plain-data views of what crosses process boundaries, used by the models and policies
 // so that they never see DDS types. The processes convert to and from the IDL types.
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -49,6 +50,7 @@ struct PlanDecision {
     double v_ref_pu = 1.0;
     double f_shift_hz = 0;
     double p_kw = 0;
+    double mismatch_kw = std::numeric_limits<double>::quiet_NaN();  // the stated bound on |realized - planned output| (StepMismatch.h)
   };
   std::vector<Gfm> gfms;
   std::map<std::string, double> pv_max_kw;           // by PV name

@@ -137,6 +137,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     // The MPC's planned output per GFM this step (NaN without one): its planned step against
     // the output GridState reported, beside the realized one in frequency_check.csv.
     st.planned_p_kw.assign(s.gfms.size(), std::nan(""));
+    st.stated_mismatch_kw.assign(s.gfms.size(), std::nan(""));
     // The plan's GFL PV set points (curtailment caps), kW; none until a plan says so.
     st.pv_cap_kw.assign(s.pvs.size(), std::numeric_limits<double>::infinity());
     st.switches_before.assign(s.switches.size(), false);
@@ -145,7 +146,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   Recorder recorder(out_dir, s, resume_through);
   const std::vector<std::string> freq_header = {"step", "time", "gfm", "island", "tg_tied", "dp_kw", "shift_step_hz", "sim_nadir_hz",
                                                 "pred_nadir_hz", "sim_rocof_hz_s", "pred_rocof_hz_s", "sim_qss_hz", "pred_qss_hz",
-                                                "planned_dp_kw"};
+                                                "planned_dp_kw", "stated_mismatch_kw"};
   auto freq_csv_ptr = resume_through ? std::make_unique<io::CsvWriter>(out_dir + "/frequency_check.csv", freq_header, *resume_through)
                                      : std::make_unique<io::CsvWriter>(out_dir + "/frequency_check.csv", freq_header);
   io::CsvWriter& freq_csv = *freq_csv_ptr;
@@ -317,6 +318,7 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
   auto& gfm_trips = st.gfm_trips;                // {gfm, step, time out of service}
   auto& sync_closes_done = st.sync_closes_done;  // the synchronizer's closes
   auto& planned_p_kw = st.planned_p_kw;
+  auto& stated_mismatch_kw = st.stated_mismatch_kw;
   auto& pv_cap_kw = st.pv_cap_kw;
   auto& net_served_kwh = st.net_served_kwh;
   auto& plan_solve_s = st.plan_solve_s;  // the utility's solver, per step
@@ -456,10 +458,13 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
       }
       for (const auto& r : topology.pickUp(pickups)) rec.refusals.push_back({r.subject, r.reason});
       std::fill(planned_p_kw.begin(), planned_p_kw.end(), std::nan(""));
+      std::fill(stated_mismatch_kw.begin(), stated_mismatch_kw.end(), std::nan(""));
       for (const auto& sp : p.gfms())
         for (size_t i = 0; i < s.gfms.size(); ++i) {
-          if (s.gfms[i].name == sp.name() && std::isfinite(sp.f_shift_hz())) f_shift[i] = sp.f_shift_hz();
-          if (s.gfms[i].name == sp.name() && p.policy() == "mpc") planned_p_kw[i] = sp.p_kw();
+          if (s.gfms[i].name != sp.name()) continue;
+          if (std::isfinite(sp.f_shift_hz())) f_shift[i] = sp.f_shift_hz();
+          if (p.policy() == "mpc") planned_p_kw[i] = sp.p_kw();
+          if (sp.mismatch_kw() >= 0) stated_mismatch_kw[i] = sp.mismatch_kw();
         }
       for (const auto& pv : p.pvs())
         for (size_t i = 0; i < s.pvs.size(); ++i)
@@ -528,11 +533,12 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
     for (const auto& gp : ph.gfms)
       if (gp.over_rating) log_->warn("step {}: {}", k, gp.rating_reason);
     phys_sum.add(k, t_k, ph);
+    phys_sum.addMismatch(ph, planned_dp_kw, stated_mismatch_kw);
     for (size_t i = 0; i < ph.gfms.size(); ++i) {
       const auto& gp = ph.gfms[i];
       freq_csv << k << formatClock(t_k) << gp.name << gp.island << gp.tg_tied << gp.dp_kw << gp.shift_step_hz << gp.sim_nadir_hz
                << gp.pred_nadir_hz << gp.sim_rocof_hz_s << gp.pred_rocof_hz_s << gp.sim_qss_hz << gp.pred_qss_hz
-               << planned_dp_kw[i];
+               << planned_dp_kw[i] << stated_mismatch_kw[i];
       freq_csv.endRow();
     }
     freq_csv.flush();
@@ -674,6 +680,11 @@ int GridSimApp::run(const std::atomic<bool>& stop) {
                              {"nadir", v.nadir}, {"soc", v.soc}};
     x["max_nadir_sim_minus_pred_hz"] = phys_sum.max_nadir_diff_hz;
     x["max_rocof_sim_minus_pred_hz_per_s"] = phys_sum.max_rocof_diff_hz_s;
+    // How the realized island steps kept the plan's stated mismatch (StepMismatch.h).
+    x["step_mismatch"] = {{"island_steps", phys_sum.mismatch_island_steps},
+                          {"beyond_stated", phys_sum.mismatch_beyond_stated},
+                          {"largest_kw", phys_sum.mismatch_largest_kw},
+                          {"largest_of_stated", phys_sum.mismatch_largest_of_stated}};
     x["ac_failures"] = phys_sum.ac_failures;
     x["limits"] = {{"rocof_hz_per_s", s.limits.rocof_hz_per_s},
                    {"frequency_min_hz", s.limits.frequency_min_hz},

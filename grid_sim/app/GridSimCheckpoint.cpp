@@ -23,12 +23,25 @@ namespace gei::gridsim {
 namespace {
 using nlohmann::json;
 
+// NaN (no value) is written as null, which nlohmann's get<double> refuses: read it back.
+json withNan(const std::vector<double>& v) {
+  json j = json::array();
+  for (double x : v) j.push_back(std::isfinite(x) || std::isinf(x) ? json(x) : json(nullptr));
+  return j;
+}
+std::vector<double> withNanFrom(const json& j) {
+  std::vector<double> v;
+  for (const auto& x : j) v.push_back(x.is_null() ? std::nan("") : x.get<double>());
+  return v;
+}
+
 json physicsSummaryJson(const PhysicsSummary& p) {
   return {{"max_rocof_hz_s", p.max_rocof_hz_s}, {"min_frequency_hz", p.min_frequency_hz},
           {"max_qss_deviation_hz", p.max_qss_deviation_hz}, {"v_min_pu", p.v_min_pu}, {"v_max_pu", p.v_max_pu},
           {"max_nadir_diff_hz", p.max_nadir_diff_hz}, {"max_rocof_diff_hz_s", p.max_rocof_diff_hz_s},
           {"any_voltage", p.any_voltage}, {"violations", p.violations},
-          {"merged_at", p.merged_at ? json(*p.merged_at) : json(nullptr)}, {"ac_failures", p.ac_failures}};
+          {"merged_at", p.merged_at ? json(*p.merged_at) : json(nullptr)}, {"ac_failures", p.ac_failures},
+          {"mismatch", {p.mismatch_island_steps, p.mismatch_beyond_stated, p.mismatch_largest_kw, p.mismatch_largest_of_stated}}};
 }
 
 PhysicsSummary physicsSummaryFrom(const json& j) {
@@ -44,13 +57,19 @@ PhysicsSummary physicsSummaryFrom(const json& j) {
   j.at("violations").get_to(p.violations);
   if (!j.at("merged_at").is_null()) p.merged_at = j.at("merged_at").get<SimSeconds>();
   j.at("ac_failures").get_to(p.ac_failures);
+  const auto& m = j.at("mismatch");
+  m.at(0).get_to(p.mismatch_island_steps);
+  m.at(1).get_to(p.mismatch_beyond_stated);
+  m.at(2).get_to(p.mismatch_largest_kw);
+  m.at(3).get_to(p.mismatch_largest_of_stated);
   return p;
 }
 
 json runJson(const RunState& r) {
   return {{"completed_step", r.completed_step}, {"run_id", r.run_id}, {"startup_s", r.startup_s},
           {"absent", r.absent}, {"last_p_kw", r.last_p_kw}, {"last_hello", r.last_hello},
-          {"utility_alive", r.utility_alive}, {"f_shift", r.f_shift}, {"planned_p_kw", r.planned_p_kw},
+          {"utility_alive", r.utility_alive}, {"f_shift", r.f_shift}, {"planned_p_kw", withNan(r.planned_p_kw)},
+          {"stated_mismatch_kw", withNan(r.stated_mismatch_kw)},
           {"pv_cap_kw", r.pv_cap_kw}, {"gfm_trips", r.gfm_trips}, {"sync_closes_done", r.sync_closes_done},
           {"net_served_kwh", r.net_served_kwh}, {"plan_solve_s", r.plan_solve_s}, {"plan_gap", r.plan_gap},
           {"plan_repairs", r.plan_repairs}, {"plan_fallbacks", r.plan_fallbacks}, {"phase_s", r.phase_s},
@@ -71,7 +90,8 @@ RunState runFrom(const json& j) {
   j.at("last_hello").get_to(r.last_hello);
   j.at("utility_alive").get_to(r.utility_alive);
   j.at("f_shift").get_to(r.f_shift);
-  j.at("planned_p_kw").get_to(r.planned_p_kw);
+  r.planned_p_kw = withNanFrom(j.at("planned_p_kw"));
+  r.stated_mismatch_kw = withNanFrom(j.at("stated_mismatch_kw"));
   j.at("pv_cap_kw").get_to(r.pv_cap_kw);
   r.gfm_trips = j.at("gfm_trips");
   r.sync_closes_done = j.at("sync_closes_done");

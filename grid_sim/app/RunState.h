@@ -26,6 +26,29 @@ struct PhysicsSummary {
   physics::ViolationCounts violations;
   std::optional<SimSeconds> merged_at;
   std::vector<std::string> ac_failures;
+  // Islands off the TG whose realized output left the plan's stated mismatch (StepMismatch.h).
+  int mismatch_island_steps = 0, mismatch_beyond_stated = 0;
+  double mismatch_largest_kw = 0, mismatch_largest_of_stated = 0;
+
+  // One step's islands: realized less planned output summed over each island's GFMs
+  // against the sum of their stated bounds (GFMs without a planned output are left out).
+  void addMismatch(const physics::StepPhysics& r, const std::vector<double>& planned_dp_kw,
+                   const std::vector<double>& stated_kw) {
+    std::map<int, std::pair<double, double>> island;  // island -> (difference, bound)
+    for (size_t i = 0; i < r.gfms.size() && i < planned_dp_kw.size() && i < stated_kw.size(); ++i) {
+      const auto& g = r.gfms[i];
+      if (g.tg_tied || g.island < 0 || !std::isfinite(planned_dp_kw[i]) || !std::isfinite(stated_kw[i])) continue;
+      island[g.island].first += g.dp_kw - planned_dp_kw[i];
+      island[g.island].second += stated_kw[i];
+    }
+    for (const auto& [isl, d] : island) {
+      ++mismatch_island_steps;
+      const double off = std::abs(d.first);
+      if (off > d.second + 1e-9) ++mismatch_beyond_stated;
+      mismatch_largest_kw = std::max(mismatch_largest_kw, off);
+      if (d.second > 0) mismatch_largest_of_stated = std::max(mismatch_largest_of_stated, off / d.second);
+    }
+  }
 
   void add(int k, SimSeconds t, const physics::StepPhysics& r) {
     violations += r.violations;
@@ -57,6 +80,7 @@ struct RunState {
   std::map<std::string, std::string> last_hello;  // each participant's last "ready" note
   bool utility_alive = true;
   std::vector<double> f_shift, planned_p_kw, pv_cap_kw;
+  std::vector<double> stated_mismatch_kw;  // the plan's bound on |realized - planned output| (NaN: none)
   nlohmann::json gfm_trips = nlohmann::json::array(), sync_closes_done = nlohmann::json::array();
   double net_served_kwh = 0;
   std::vector<double> plan_solve_s, plan_gap;

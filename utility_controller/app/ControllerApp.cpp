@@ -267,6 +267,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       sp.v_ref_pu(g.v_ref_pu);
       sp.f_shift_hz(g.f_shift_hz);
       sp.p_kw(g.p_kw);
+      sp.mismatch_kw(g.mismatch_kw);
       out.gfms().push_back(sp);
     }
     for (const auto& [name, kw] : plan.pv_max_kw) {

@@ -35,6 +35,7 @@ struct GfmVerdict {
   int island = -1;  // index into the interval's islands; -1: TG-tied or dead (not checked)
   double f_start_hz = 0, f_min_hz = 0, f_max_hz = 0, f_end_hz = 0, rocof_hz_s = 0;
   double step_kw = 0, shift_step_hz = 0;
+  double mismatch_kw = 0;  // its share (by droop) of its island's stated mismatch
   // The largest ratio of a simulated excursion to what its limit allows (<= 1 passes);
   // `worst` names that limit.
   double ratio = 0;
