@@ -48,13 +48,20 @@ fs::path smallRun() {
 }
 }  // namespace
 
+// smallRun() for one test, removed after it.
+struct ScratchRun {
+  fs::path dir = smallRun();
+  ~ScratchRun() { fs::remove_all(dir); }
+};
+
 TEST(DashboardReplay, SplitsQuotedCsvFields) {
   EXPECT_EQ(splitCsvLine("a,\"b, c\",\"say \"\"hi\"\"\","), (std::vector<std::string>{"a", "b, c", "say \"hi\"", ""}));
 }
 
 TEST(DashboardReplay, ReadsAHandWrittenRun) {
   const auto s = gei::scenario::loadScenario(kFive);
-  const auto run = loadRun(smallRun(), s);
+  const ScratchRun scratch;
+  const auto run = loadRun(scratch.dir, s);
   ASSERT_EQ(run.steps.size(), 2u);
   EXPECT_FALSE(run.finished);  // no final clock, no summary.json
   const auto& k1 = run.steps[1];
@@ -77,7 +84,8 @@ TEST(DashboardReplay, ReadsAHandWrittenRun) {
 
 TEST(DashboardReplay, NamesWhatIsMissingOrWrong) {
   const auto s = gei::scenario::loadScenario(kFive);
-  const auto dir = smallRun();
+  const ScratchRun scratch;
+  const auto& dir = scratch.dir;
   fs::remove(dir / "gfm.csv");
   EXPECT_EQ(missingRunFiles(dir), std::vector<std::string>{"gfm.csv"});
   try {
@@ -86,7 +94,8 @@ TEST(DashboardReplay, NamesWhatIsMissingOrWrong) {
   } catch (const gei::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("lacks gfm.csv"), std::string::npos) << e.what();
   }
-  const auto bad = smallRun();
+  const ScratchRun scratch_bad;
+  const auto& bad = scratch_bad.dir;
   write(bad / "switches.csv", "step,time,switch,closed\n0,09:00,S5,maybe\n");
   try {
     loadRun(bad, s);

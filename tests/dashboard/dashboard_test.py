@@ -11,14 +11,13 @@ import re
 import socket
 import subprocess
 import sys
-import tempfile
 import time
 import urllib.request
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests/integration"))
 sys.path.insert(0, str(ROOT / "dashboard/tools"))
-from integration import FIVE, check, check_same_results, fail, rows, run, variant  # noqa: E402
+from integration import FIVE, check, check_same_results, fail, rows, run, scratch, variant  # noqa: E402
 from cdp import Browser, BrowserError  # noqa: E402
 
 DASHBOARD = ROOT / "build/bin/dashboard"
@@ -63,7 +62,7 @@ class Dashboard:
 
     def __init__(self, *args, env=None):
         check(DASHBOARD.exists(), f"{DASHBOARD} missing: build the dashboard target")
-        self.log = tempfile.NamedTemporaryFile("w+", prefix="gei_dashboard_", suffix=".log", delete=False)
+        self.log = open(scratch("gei_dashboard_") / "dashboard.log", "w+")
         self.proc = subprocess.Popen([str(DASHBOARD), *args, "--port", "0"], stdout=subprocess.PIPE,
                                      stderr=self.log, text=True, env=env)
         line = self.proc.stdout.readline()  # "dashboard: http://127.0.0.1:PORT/ (...)"
@@ -99,7 +98,7 @@ class Dashboard:
 
 
 def start_run(scenario, domain):
-    out = pathlib.Path(tempfile.mkdtemp(prefix="gei_run_"))
+    out = scratch("gei_run_")
     cmd = [str(ROOT / "launch_scripts/run_scenario.sh"), str(scenario), "--out", str(out), "--domain", str(domain),
            "--discovery", os.environ.get("GEI_TEST_DISCOVERY", "server")]
     print("$", " ".join(cmd), flush=True)
@@ -288,7 +287,7 @@ def test_secure():
     import json
     sc = variant([("pacing_s: 0", "pacing_s: 1")], "secure")
     domain = 97  # unicast ports below the ephemeral range
-    sec = pathlib.Path(tempfile.mkdtemp(prefix="gei_dash_sec_")) / "security"
+    sec = scratch("gei_dash_sec_") / "security"
     p = subprocess.run([str(ROOT / "launch_scripts/make_security.sh"), str(sc), str(sec)], stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, text=True, timeout=120)
     check(p.returncode == 0, f"make_security.sh failed:\n{p.stdout}")
@@ -349,7 +348,7 @@ def test_bad_input():
         port = taken.getsockname()[1]
         expect_bad(["--scenario", str(FIVE), "--domain", "195", "--port", str(port)], 2, f"127.0.0.1:{port}", "in use",
                    "free port")
-    empty = pathlib.Path(tempfile.mkdtemp(prefix="gei_dash_bad_"))
+    empty = scratch("gei_dash_bad_")
     expect_bad(["--replay", str(empty / "nowhere"), "--scenario", str(FIVE)], 2, "does not exist")
     (empty / "summary.json").write_text('{"scenario": "five_houses"}')
     expect_bad(["--replay", str(empty), "--scenario", str(FIVE)], 2, "blocks.csv", "switches.csv", "gfm.csv",

@@ -4,10 +4,12 @@
 Each test runs launch_scripts/run_scenario.sh on a small scenario in a fresh folder and
 checks what the recorder wrote. Usage: integration.py TEST (see TESTS below).
 """
+import atexit
 import csv
 import json
 import os
 import pathlib
+import shutil
 import subprocess
 import time
 import sys
@@ -20,7 +22,40 @@ HOUSES = [38, 50, 59, 90, 99]
 WALL_FIELDS = ("wall_s", "timing")
 
 
+# Scratch folders (runs, scenario variants) are removed when the test passes and kept for a
+# look when it fails (fail() or an uncaught exception).
+_scratch = []
+_failed = False
+
+
+def scratch(prefix):
+    d = pathlib.Path(tempfile.mkdtemp(prefix=prefix))
+    _scratch.append(d)
+    return d
+
+
+def _keep_on_exception(kind, value, tb):
+    global _failed
+    _failed = True
+    sys.__excepthook__(kind, value, tb)
+
+
+sys.excepthook = _keep_on_exception
+
+
+@atexit.register
+def _remove_scratch():
+    if _failed:
+        if _scratch:
+            print("kept for a look: " + " ".join(str(d) for d in _scratch))
+        return
+    for d in _scratch:
+        shutil.rmtree(d, ignore_errors=True)
+
+
 def fail(msg):
+    global _failed
+    _failed = True
     print("FAIL:", msg)
     sys.exit(1)
 
@@ -42,13 +77,13 @@ def variant(text_changes, name):
     for old, new in text_changes:
         check(old in text, f"scenario variant: '{old}' not found")
         text = text.replace(old, new)
-    path = pathlib.Path(tempfile.mkdtemp(prefix="gei_it_")) / f"{name}.yaml"
+    path = scratch("gei_it_") / f"{name}.yaml"
     path.write_text(text)
     return path
 
 
 def run(scenario, domain, *extra, expect_rc=0):
-    out = pathlib.Path(tempfile.mkdtemp(prefix="gei_run_"))
+    out = scratch("gei_run_")
     # GEI_TEST_DISCOVERY=simple runs the tests without the Discovery Server.
     cmd = [str(ROOT / "launch_scripts/run_scenario.sh"), str(scenario), "--out", str(out),
            "--domain", str(domain), "--discovery", os.environ.get("GEI_TEST_DISCOVERY", "server"), *extra]
@@ -192,7 +227,7 @@ def test_house_joins_again():
     unmatched, joins the bus again with a new participant runtime.join_wait_s later, three
     times, then goes on; stopped by its PID."""
     sc = variant([("startup_deadline_s: 15", "startup_deadline_s: 15\n  join_wait_s: 1")], "join")
-    out = pathlib.Path(tempfile.mkdtemp(prefix="gei_run_"))
+    out = scratch("gei_run_")
     bin_dir = ROOT / "build/bin"
     env = {k: v for k, v in os.environ.items() if not k.startswith("GEI_")}
     common = ["--scenario", str(sc), "--domain", "139", "--out", str(out)]

@@ -12,12 +12,11 @@ import shutil
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests/integration"))
-from integration import FIVE, HOUSES, check, check_lockstep_sequence, check_same_results, fail, rows, run, variant  # noqa: E402
+from integration import FIVE, HOUSES, check, check_lockstep_sequence, check_same_results, fail, rows, run, scratch, variant  # noqa: E402
 
 MULTINODE = ROOT / "launch_scripts/multinode.sh"
 DEFAULT = ROOT / "data/scenarios/ieee123_blackstart.yaml"
@@ -42,7 +41,7 @@ def namespaces():
 
 
 def multinode(scenario, nodes, *extra, expect_rc=0, out=None):
-    out = out or pathlib.Path(tempfile.mkdtemp(prefix="gei_mn_"))
+    out = out or scratch("gei_mn_")
     cmd = [str(MULTINODE), str(scenario), "--nodes", str(nodes), "--out", str(out), *extra]
     print("$", " ".join(cmd), flush=True)
     before = namespaces()
@@ -100,12 +99,12 @@ def test_node_map_and_bad_input():
     bad = [(["--nodes", "1"], "--nodes expects"), (["--nodes", "3", "--cut-node", "7", "--cut-at-step", "1"], "--cut-node expects"),
            (["--nodes", "3", "--bogus"], "unknown option"), (["--nodes", "3", "--loss-node", "1", "--loss-pct", "0"], "--loss-pct expects")]
     for extra, words in bad:
-        p = subprocess.run([str(MULTINODE), str(FIVE), "--out", tempfile.mkdtemp(prefix="gei_mn_"), *extra],
+        p = subprocess.run([str(MULTINODE), str(FIVE), "--out", str(scratch("gei_mn_")), *extra],
                            capture_output=True, text=True, timeout=60)
         check(p.returncode == 2 and words in p.stderr, f"{extra}: exit {p.returncode}, stderr {p.stderr!r}")
-    mp = pathlib.Path(tempfile.mkdtemp(prefix="gei_mn_")) / "map.txt"
+    mp = scratch("gei_mn_") / "map.txt"
     mp.write_text("38 5\n")
-    p = subprocess.run([str(MULTINODE), str(FIVE), "--nodes", "3", "--node-map", str(mp), "--out", tempfile.mkdtemp(prefix="gei_mn_")],
+    p = subprocess.run([str(MULTINODE), str(FIVE), "--nodes", "3", "--node-map", str(mp), "--out", str(scratch("gei_mn_"))],
                        capture_output=True, text=True, timeout=60)
     check(p.returncode == 2 and "line 1" in p.stderr, f"node 5 of 3 refused: {p.returncode} {p.stderr!r}")
     mp.write_text("# house node\n38 2\n50 2\n59 2\n90 2\n99 1\n")
@@ -146,7 +145,7 @@ def test_interrupted():
     """Ctrl-C mid-run removes every namespace and process; the next run works."""
     skip_unless_namespaces()
     sc = variant([("pacing_s: 0", "pacing_s: 2")], "interrupted")
-    out = pathlib.Path(tempfile.mkdtemp(prefix="gei_mn_"))
+    out = scratch("gei_mn_")
     before = namespaces()
     p = subprocess.Popen([str(MULTINODE), str(sc), "--nodes", "3", "--out", str(out)],
                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)

@@ -9,11 +9,10 @@ import pathlib
 import shutil
 import subprocess
 import sys
-import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests/integration"))
-from integration import WALL_FIELDS, check, check_same_results, fail, rows, run, variant  # noqa: E402
+from integration import WALL_FIELDS, check, check_same_results, fail, rows, run, scratch, variant  # noqa: E402
 
 # 1.5 s a step, a 6 s barrier deadline: a house restarted after 0.5 s is back in time (it takes
 # 2-3 s to read its checkpoint and rediscover grid_sim on a loaded machine), one restarted
@@ -129,7 +128,7 @@ def test_restart_in_operation():
 def test_restart_without_checkpoint():
     """A house restarted without its checkpoint says so and is recorded as new; the run goes on."""
     sc = variant(PACED, "nocheckpoint")
-    out = pathlib.Path(tempfile.mkdtemp(prefix="gei_run_"))
+    out = scratch("gei_run_")
     # Its checkpoint cannot be written (a folder stands where the file goes): it starts over.
     (out / "houses").mkdir(mode=0o700)
     (out / f"houses/house_{HOUSE}.state").mkdir()

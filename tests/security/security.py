@@ -11,12 +11,11 @@ import socket
 import struct
 import subprocess
 import sys
-import tempfile
 import threading
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests/integration"))
-from integration import FIVE, check, check_lockstep_sequence, check_same_results, fail, run  # noqa: E402
+from integration import FIVE, check, check_lockstep_sequence, check_same_results, fail, run, scratch  # noqa: E402
 
 SKIP = 77
 
@@ -131,7 +130,7 @@ def test_wire_and_results():
 
 def test_bad_security_dir():
     """A security folder without a participant's files: a clear error, exit 2 from the launcher."""
-    d = pathlib.Path(tempfile.mkdtemp(prefix="gei_sec_"))
+    d = scratch("gei_sec_")
     r = subprocess.run([str(ROOT / "launch_scripts/make_security.sh"), str(FIVE)], capture_output=True, text=True)
     check(r.returncode == 2, f"make_security.sh without DIR: exit {r.returncode}")
     r = subprocess.run([str(ROOT / "launch_scripts/make_security.sh"), str(d / "nope.yaml"), str(d)], capture_output=True, text=True)
@@ -140,7 +139,7 @@ def test_bad_security_dir():
     lo, hi = (int(x) for x in pathlib.Path("/proc/sys/net/ipv4/ip_local_port_range").read_text().split())
     domain = (lo - 7400) // 250 + 1
     if 7400 + 250 * domain + 10 <= hi and domain <= 232:
-        out = pathlib.Path(tempfile.mkdtemp(prefix="gei_run_"))
+        out = scratch("gei_run_")
         r = subprocess.run([str(ROOT / "launch_scripts/run_scenario.sh"), str(FIVE), "--out", str(out), "--secure",
                             "--domain", str(domain)], capture_output=True, text=True, timeout=120)
         check(r.returncode == 2 and "inside this machine's ephemeral port range" in r.stderr,
