@@ -69,16 +69,16 @@ struct HouseBus {
   dds::StepDoneWriter done_out;
 };
 
-// The loop's outbox: the house's own topics.
+// The loop's outbox: the house's own topics, on whichever participant is the bus now.
 class DdsOutbox : public HouseOutbox {
  public:
-  explicit DdsOutbox(HouseBus& bus) : bus_(bus) {}
-  bool range(const gei::msg::FlexibilityRange& r) override { return bus_.range_out.write(r); }
-  bool reading(const gei::msg::MeterReading& m) override { return bus_.meter_out.write(m); }
-  bool done(int step, int phase, bool ok, const std::string& note) override { return bus_.done_out.write(step, phase, ok, note); }
+  explicit DdsOutbox(const std::unique_ptr<HouseBus>& bus) : bus_(bus) {}
+  bool range(const gei::msg::FlexibilityRange& r) override { return bus_->range_out.write(r); }
+  bool reading(const gei::msg::MeterReading& m) override { return bus_->meter_out.write(m); }
+  bool done(int step, int phase, bool ok, const std::string& note) override { return bus_->done_out.write(step, phase, ok, note); }
 
  private:
-  HouseBus& bus_;
+  const std::unique_ptr<HouseBus>& bus_;
 };
 
 std::string joined(const std::vector<std::string>& parts) {
@@ -94,6 +94,7 @@ int AgentApp::run(const std::atomic<bool>& stop) {
   std::mutex mutex;
   std::condition_variable finished;
   bool closed = false;
+  bool switching = false;  // the bus is being replaced: samples in flight are dropped
 
   const std::string me = "house_" + std::to_string(house_id_);
   // Joins the bus and waits until grid_sim and the utility match every endpoint. A secured
@@ -117,28 +118,28 @@ int AgentApp::run(const std::atomic<bool>& stop) {
     bus.reset();
     bus = std::make_unique<HouseBus>(options_, house_id_, me);
   }
-  DdsOutbox outbox(*bus);
+  DdsOutbox outbox(bus);
   HouseLoop loop(scenario_, house_id_, *house_, *log_, outbox, options_.out_dir, faults_);
-  auto& clock_in = bus->clock_in;
-  auto& status_in = bus->status_in;
-  auto& dispatch_in = bus->dispatch_in;
-  auto& done_out = bus->done_out;
 
   const std::string kind = house_->hasGei() ? "gei" : "passive";
   // The pid makes each process's "ready" its own: a resumed grid_sim tells a restart from history.
   const std::string ready = kind + "; pid " + std::to_string(::getpid());
-  done_out.write(-1, 0, true, loop.startNote().empty() ? ready : ready + "; " + loop.startNote());
+  bus->done_out.write(-1, 0, true, loop.startNote().empty() ? ready : ready + "; " + loop.startNote());
 
   // Runs `f` on the loop unless the run is over; wakes this thread when it decides the end.
   auto feed = [&](auto&& f) {
     std::lock_guard<std::mutex> lock(mutex);
-    if (closed || loop.result()) return;
+    if (closed || switching || loop.result()) return;
     f();
     if (loop.result()) finished.notify_all();
   };
-  clock_in.onSamples([&](std::vector<gei::msg::SimClock> c) { feed([&] { loop.onClocks(c); }); });
-  status_in.onSamples([&](std::vector<gei::msg::MeterStatus> m) { feed([&] { loop.onStatus(std::move(m)); }); });
-  dispatch_in.onSamples([&](std::vector<gei::msg::DispatchSignal> d) { feed([&] { loop.onDispatch(std::move(d)); }); });
+  auto attach = [&](HouseBus& b) {
+    b.clock_in.onSamples([&](std::vector<gei::msg::SimClock> c) { feed([&] { loop.onClocks(c); }); });
+    b.status_in.onSamples([&](std::vector<gei::msg::MeterStatus> m) { feed([&] { loop.onStatus(std::move(m)); }); });
+    b.dispatch_in.onSamples([&](std::vector<gei::msg::DispatchSignal> d) { feed([&] { loop.onDispatch(std::move(d)); }); });
+  };
+  attach(*bus);
+  int rejoins = 0;
 
   const auto started = steady_clock::now();
   int rc = kExitInterrupted;
@@ -152,10 +153,33 @@ int AgentApp::run(const std::atomic<bool>& stop) {
       }
     }
     // Liveliness is read outside the mutex: the reader's lock is never taken under it.
-    const bool gone = clock_in.aliveWriters() == 0 && clock_in.matched() == 0;
+    const bool gone = bus->clock_in.aliveWriters() == 0 && bus->clock_in.matched() == 0;
     feed([&] { loop.onTimer(steady_clock::now() - started, gone); });
+
+    // Counted absent although it keeps saying "back": a new participant, as at start-up
+    // (the old one goes first: with unicast discovery both would want its fixed port).
+    bool rejoin = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (loop.wantsRejoin() && !loop.result()) {
+        loop.rejoined();
+        rejoin = rejoins < kJoinRetries;
+        switching = rejoin;
+      }
+    }
+    if (rejoin) {
+      ++rejoins;
+      log_->warn("joining the bus again with a new participant ({} of {})", rejoins, kJoinRetries);
+      bus.reset();
+      bus = std::make_unique<HouseBus>(options_, house_id_, me);
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        switching = false;
+      }
+      attach(*bus);
+    }
   }
-  if (const int n = status_in.foreignSamples() + dispatch_in.foreignSamples(); n > 0)
+  if (const int n = bus->status_in.foreignSamples() + bus->dispatch_in.foreignSamples(); n > 0)
     log_->warn("{} samples on this house's topics carried another house's id and were dropped", n);
   std::lock_guard<std::mutex> lock(mutex);
   closed = true;  // callbacks still in flight return at once; the readers go next

@@ -272,7 +272,11 @@ void HouseLoop::rollBack() {
 
 void HouseLoop::sayBack(int k) {
   if (back_said_ >= k) return;
+  backs_in_a_row_ = back_said_ == k - 1 ? backs_in_a_row_ + 1 : 1;
   back_said_ = k;
+  if (wantsRejoin())
+    log_.warn("step {}: still counted absent after saying it is back {} steps in a row: grid_sim does not hear it", k,
+              backs_in_a_row_);
   log_.warn("step {}: grid_sim counts this house absent; it says it is back", k);
   out_.done(k, 0, true, "back");
 }

@@ -63,6 +63,14 @@ class HouseLoop {
   // The clock's own checks: grid_sim never seen or gone, and phase 4's wait for samples.
   void onTimer(std::chrono::duration<double> since_start, bool grid_sim_gone);
 
+  // Still counted absent at kUnheardBacks clocks in a row, saying "back" at each: grid_sim
+  // does not hear this house (seen after a Discovery Server restart, Fast-DDS#2534: grid_sim
+  // never matched a restarted house's writers while the house heard grid_sim). The agent
+  // then joins the bus again with a new participant and calls rejoined().
+  static constexpr int kUnheardBacks = 3;
+  bool wantsRejoin() const { return backs_in_a_row_ >= kUnheardBacks; }
+  void rejoined() { backs_in_a_row_ = 0; }
+
  private:
   void onClock(const gei::msg::SimClock& clock);
 
@@ -106,6 +114,7 @@ class HouseLoop {
   std::uint64_t run_id_ = 0;
   int log_rows_ = 0;
   int back_said_ = -2;
+  int backs_in_a_row_ = 0;  // consecutive steps it said "back" at
   std::optional<std::chrono::duration<double>> gone_since_;  // since when grid_sim's clock writer is lost
   std::map<int, gei::msg::MeterStatus> status_by_step_;
   std::map<int, gei::msg::DispatchSignal> dispatch_by_step_;

@@ -168,5 +168,36 @@ TEST_F(agent_HouseLoop, AnOldStatusIsDroppedOnceALaterClockIsIn) {
   EXPECT_EQ(out.readings[1].step(), 2) << "step 1 skipped, step 2 operated";
 }
 
+// grid_sim lists the house absent at every clock although it says "back" each time (it does
+// not hear the house): after three such steps the loop asks to join the bus again; a house
+// taken back in between never does.
+TEST_F(agent_HouseLoop, CountedAbsentAfterSayingBackThreeTimesAsksToJoinAgain) {
+  CountingHouse house;
+  RecordingOutbox out;
+  HouseLoop loop(s_, kHouse, house, log_, out, "", {});
+  liveStep(loop, 0, 1.0);
+  auto absentClock = [&](int k) {
+    auto c = rangesClock(k);
+    c.absent_houses({kHouse});
+    return c;
+  };
+  loop.onClocks({absentClock(1)});
+  loop.onClocks({absentClock(2)});
+  EXPECT_FALSE(loop.wantsRejoin());
+  loop.onClocks({absentClock(3)});
+  EXPECT_TRUE(loop.wantsRejoin());
+  EXPECT_EQ(out.dones, (std::vector<std::string>{"1/0 back", "2/0 back", "3/0 back"}));
+  loop.rejoined();
+  EXPECT_FALSE(loop.wantsRejoin());
+
+  HouseLoop taken_back(s_, kHouse, house, log_, out, "", {});
+  liveStep(taken_back, 0, 1.0);
+  taken_back.onClocks({absentClock(1)});
+  taken_back.onClocks({absentClock(2)});
+  liveStep(taken_back, 3, 1.0);
+  taken_back.onClocks({absentClock(4)});
+  EXPECT_FALSE(taken_back.wantsRejoin()) << "a house heard again in between counts anew";
+}
+
 }  // namespace
 }  // namespace gei::agent
