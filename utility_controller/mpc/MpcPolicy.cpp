@@ -205,7 +205,8 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     in.houses.push_back(m);
   }
   // Each GFM's share (by its droop, D + k_f) of its island's stated mismatch, from the
-  // passive houses served now; the plan check recomputes it with those the plan serves.
+  // passive houses of the island's blocks (served now or not: the plan may pick them up in
+  // interval 1); the plan check recomputes it with those the plan serves.
   {
     auto islandOf = [&](int bus) {
       const auto& b = in.network.blocks[in.network.buses[bus].block];
@@ -213,7 +214,7 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     };
     std::map<int, double> sq_sum, weight;
     for (const auto& h : in.houses)
-      if (!h.has_gei && h.picked_up_now && !h.forecast_kw.empty() && islandOf(h.bus) >= 0)
+      if (!h.has_gei && !h.forecast_kw.empty() && islandOf(h.bus) >= 0)
         sq_sum[islandOf(h.bus)] += h.forecast_kw[0] * h.forecast_kw[0];
     auto droopWeight = [](const milp::Gfm& g) { return g.s_rated_kva * (g.damping_pu + g.droop_pu); };
     for (const auto& g : in.gfms) weight[islandOf(g.bus)] += droopWeight(g);
