@@ -278,11 +278,10 @@ if [[ -n "$rate_node" ]]; then
     fail "cannot cap node $rate_node's link"
   echo "multinode: node $rate_node sends at most $rate_kbit kbit/s"
 fi
+source "$root/launch_scripts/lib/grid_sim_progress.sh"
 wait_step() {  # step index: grid_sim has started it
-  local k="$1"
   while kill -0 "$gs_pid" 2>/dev/null; do
-    if (( k == 0 )); then grep -q "all participants ready" "$out/logs/grid_sim.log" 2>/dev/null && return 0
-    else grep -q "\] step $k/" "$out/logs/grid_sim.log" 2>/dev/null && return 0; fi
+    grid_sim_began "$out/logs/grid_sim.log" "$1" && return 0
     sleep 0.2
   done
   return 1

@@ -196,10 +196,8 @@ fi
 # that dies is restarted when asked (--kill ... --restart-after, --restart-failed).
 # The Discovery Server is killed when grid_sim begins step K (its log names the step before).
 ds_killed_at=""
-step_begun() {  # K
-  if (( $1 == 0 )); then grep -q "all participants ready" "$out/logs/grid_sim.log" 2>/dev/null
-  else grep -q "\] step $1/" "$out/logs/grid_sim.log" 2>/dev/null; fi
-}
+source "$root/launch_scripts/lib/grid_sim_progress.sh"
+step_begun() { grid_sim_began "$out/logs/grid_sim.log" "$1"; }  # K
 gs_done_rc=""
 if [[ ${#kill_restart[@]} -gt 0 || $restart_max -gt 0 || -n "${kill_step[discovery]+x}" ]]; then
   while true; do

@@ -1,0 +1,9 @@
+# How far grid_sim's run has come, read from its log (sourced by run_scenario.sh and
+# multinode.sh, which act on a process or a link at a chosen step).
+#   grid_sim_began LOG K: true once grid_sim has begun step K (0-based). Its log says "all
+#   participants ready" before step 0, and "step K/N" once step K-1 is recorded.
+grid_sim_began() {
+  local log="$1" k="$2"
+  if (( k == 0 )); then grep -q "all participants ready" "$log" 2>/dev/null
+  else grep -q "\] step $k/" "$log" 2>/dev/null; fi
+}
