@@ -145,11 +145,13 @@ def check_lockstep_sequence(r):
         first = {int(x["house_id"]): (float(x["lower_kw"]), float(x["upper_kw"])) for x in rk if x["interval"] == "1"}
         for h in HOUSES:
             # An unserved house draws nothing from the grid; a served one draws (or, with
-            # GEI, may export) about what its range allowed, give or take forecast error.
+            # GEI, may export) its dispatch, give or take forecast error (a GEI house's
+            # battery takes it unless at a limit), within what its range allowed.
             if h in served:
                 lo, up = first[h]
-                check(mk[h] != 0 and lo - 2.0 <= mk[h] <= up + 2.0,
-                      f"step {k}: served house {h} draws {mk[h]} kW, range [{lo}, {up}]")
+                d1 = next(float(x["p_ref_kw"]) for x in dk if int(x["house_id"]) == h and x["interval"] == "1")
+                check(lo - 2.0 <= mk[h] <= up + 2.0 and abs(mk[h] - d1) <= 1.0,
+                      f"step {k}: served house {h} draws {mk[h]} kW, dispatched {d1} kW, range [{lo}, {up}]")
             else:
                 check(mk[h] == 0, f"step {k}: unserved house {h} draws {mk[h]} kW")
         # Dispatch is all zero for unserved houses.
@@ -299,12 +301,14 @@ def test_mpc_repair():
 
 def test_gfm_trip():
     """A GFM whose battery reaches its floor trips: BESS1 starts 0.005 kWh above its floor,
-    so whatever it supplies takes it there. Its island goes dark from the next step, its
-    houses are unserved then, the trip is in the summary, and the run finishes."""
+    so whatever it supplies takes it there (the houses are passive: a GEI house the greedy
+    dispatches at 0 kW holds its meter there and would draw nothing). Its island goes dark
+    from the next step, its houses are unserved then, the trip is in the summary, and the
+    run finishes."""
     bess1 = '  - name: BESS1\n    bus: "51r"\n    s_rated_kva: 24.5      # paper, Table I\n' \
             '    e_max_kwh: 100         # 4-hour battery at rated power (paper leaves it open)\n'
-    scenario = variant([(bess1 + "    soc_initial: 0.9\n", bess1 + "    soc_initial: 0.10005\n")],
-                       "gfm_trip")
+    scenario = variant([(bess1 + "    soc_initial: 0.9\n", bess1 + "    soc_initial: 0.10005\n"),
+                        ("gei_penetration_pct: 100", "gei_penetration_pct: 0")], "gfm_trip")
     out = run(scenario, 135)
     s = json.loads((out / "summary.json").read_text())
     trips = s.get("gfm_trips") or []
