@@ -180,7 +180,7 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     if (it == ranges.end()) {
       // No valid range. A house grid_sim serves now is load on the GFMs whether it is heard
       // or not: dropping it from the plan would be an unplanned load step (a lost range
-      // writer once broke the RoCoF limit so). It is planned at the previous plan's
+      // writer broke the RoCoF limit so in a default run). It is planned at the previous plan's
       // dispatch for it; a house that is not served stays out.
       if (!served_now || !previous_) continue;
       held = heldRange(*previous_, std::to_string(h.id), grid.time_s, s_.horizon);
