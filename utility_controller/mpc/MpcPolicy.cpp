@@ -283,8 +283,9 @@ state::PlanDecision MpcPolicy::plan(const state::GridSnapshot& grid, const std::
   }
   for (const auto& g : first.gfms) {
     d.gfms.push_back({g.name, 1.0, g.shift_hz, g.p_kw});
+    // A bound only where the plan has outputs to hold it against (the fallback has none).
     for (const auto& v : step.verdict.gfms)
-      if (v.name == g.name && v.island >= 0) d.gfms.back().mismatch_kw = v.mismatch_kw;
+      if (v.name == g.name && v.island >= 0 && !st.fallback) d.gfms.back().mismatch_kw = v.mismatch_kw;
     for (const auto& spec : s_.gfms)
       if (spec.name == g.name) d.gfms.back().v_ref_pu = spec.v_ref_pu;
   }
