@@ -168,7 +168,7 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
     // Its share (by droop) of its island's stated mismatch, as the houses were checked.
     const int isl = island[s.gfms[g].block];
     if (isl >= 0 && isl != tg_island) {
-      auto weight = [&](int i) { return s.gfms[i].s_rated_kva * (s.gfms[i].damping_pu + s.gfms[i].droop_pu); };
+      auto weight = [&](int i) { return mpc::droopWeight(s.gfms[i].s_rated_kva, s.gfms[i].damping_pu, s.gfms[i].droop_pu); };
       double total = 0;
       for (int i : island_gfms[isl]) total += weight(i);
       if (total > 0) gp.mismatch_kw = mpc::statedMismatchKw(mismatch, passive_sq_kw2[isl]) * weight(static_cast<int>(g)) / total;

@@ -216,11 +216,11 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     for (const auto& h : in.houses)
       if (!h.has_gei && !h.forecast_kw.empty() && islandOf(h.bus) >= 0)
         sq_sum[islandOf(h.bus)] += h.forecast_kw[0] * h.forecast_kw[0];
-    auto droopWeight = [](const milp::Gfm& g) { return g.s_rated_kva * (g.damping_pu + g.droop_pu); };
-    for (const auto& g : in.gfms) weight[islandOf(g.bus)] += droopWeight(g);
+    auto weightOf = [](const milp::Gfm& g) { return droopWeight(g.s_rated_kva, g.damping_pu, g.droop_pu); };
+    for (const auto& g : in.gfms) weight[islandOf(g.bus)] += weightOf(g);
     for (auto& g : in.gfms) {
       const int isl = islandOf(g.bus);
-      const double share = isl >= 0 && weight[isl] > 0 ? droopWeight(g) / weight[isl] : 1.0;
+      const double share = isl >= 0 && weight[isl] > 0 ? weightOf(g) / weight[isl] : 1.0;
       g.step_mismatch_kw = share * statedMismatchKw(verify_limits_.mismatch, isl >= 0 ? sq_sum[isl] : 0.0);
     }
   }

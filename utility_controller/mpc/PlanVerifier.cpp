@@ -144,11 +144,10 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
       if (plan.block_energized[b][0] && next.find(b) == roots[isl]) sq_sum += hp.dispatch_kw[0] * hp.dispatch_kw[0];
     }
     const double mismatch_kw = statedMismatchKw(lim.mismatch, sq_sum);
+    auto weightOf = [&](std::size_t g) { return droopWeight(in.gfms[g].s_rated_kva, in.gfms[g].damping_pu, in.gfms[g].droop_pu); };
     double weight = 0;
-    for (std::size_t g : order) weight += in.gfms[g].s_rated_kva * (in.gfms[g].damping_pu + in.gfms[g].droop_pu);
-    for (std::size_t g : order)
-      verdict.gfms[g].mismatch_kw =
-          weight > 0 ? mismatch_kw * in.gfms[g].s_rated_kva * (in.gfms[g].damping_pu + in.gfms[g].droop_pu) / weight : 0.0;
+    for (std::size_t g : order) weight += weightOf(g);
+    for (std::size_t g : order) verdict.gfms[g].mismatch_kw = weight > 0 ? mismatch_kw * weightOf(g) / weight : 0.0;
     std::vector<double> ends{step_kw - mismatch_kw};
     if (mismatch_kw > 0.0) ends.push_back(step_kw + mismatch_kw);
     for (double end_kw : ends) {

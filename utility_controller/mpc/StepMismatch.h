@@ -21,6 +21,11 @@ struct MismatchSpec {
   double sigmas = 3.0;
 };
 
+// A GFM's weight in sharing its island's mismatch: its settled response, S (D + k_f).
+inline double droopWeight(double s_rated_kva, double damping_pu, double droop_pu) {
+  return s_rated_kva * (damping_pu + droop_pu);
+}
+
 inline MismatchSpec mismatchOf(const scenario::MpcSpec& m) {
   return {m.mismatch_base_kw, m.passive_error_frac, m.mismatch_sigmas};
 }
