@@ -107,19 +107,32 @@ InterlockDecision checkSswCloseOver(const std::string& sw, const SideState& a, c
   // The first sample inside the window; else the closest approach, to say why not.
   size_t best_f = 0, best_angle = 0;
   bool f_ever = false;
+  auto slipAt = [&](size_t k) { return ta.f_hz[k] - tb.f_hz[k]; };
+  auto angleAt = [&](size_t k) { return wrapAngleDeg(ta.angle_deg[k] - tb.angle_deg[k]); };
   for (size_t k = 0; k < n; ++k) {
-    const double df = ta.f_hz[k] - tb.f_hz[k];
-    const double angle = wrapAngleDeg(ta.angle_deg[k] - tb.angle_deg[k]);
-    if (!std::isfinite(df) || !std::isfinite(angle)) {
+    if (!std::isfinite(slipAt(k)) || !std::isfinite(angleAt(k))) {
       return refuse(InterlockCode::kInvalidRequest,
                     who + " refused: a side's frequency or angle is not finite at t = " + num(ta.t_s[k], 2) + " s");
     }
+  }
+  for (size_t k = 0; k < n; ++k) {
+    const double df = slipAt(k);
+    const double angle = angleAt(k);
     const bool f_ok = std::abs(df) <= lim.frequency_hz + kMargin;
     if (f_ok && std::abs(angle) <= lim.angle_deg + kMargin) {
-      InterlockDecision d = accept(who + " synchronized close after " + num(ta.t_s[k], 2) + " s: slip " + num(df, 4) +
-                                   " Hz, angle " + num(angle, 2) + " deg, voltage difference " + num(dv_pct, 2) + " %");
-      d.close_at_s = ta.t_s[k];
-      d.angle_at_close_deg = angle;
+      // Inside the window: the close waits while the angle still comes nearer to zero
+      // (a synchronizer aims at phase coincidence; the window only permits), so it
+      // closes at the first closest approach: the zero crossing, or at once when the
+      // angle is not coming nearer.
+      size_t c = k;
+      while (c + 1 < n && std::abs(slipAt(c + 1)) <= lim.frequency_hz + kMargin &&
+             std::abs(angleAt(c + 1)) < std::abs(angleAt(c)))
+        ++c;
+      InterlockDecision d = accept(who + " synchronized close after " + num(ta.t_s[c], 2) + " s (in the window from " +
+                                   num(ta.t_s[k], 2) + " s): slip " + num(slipAt(c), 4) + " Hz, angle " +
+                                   num(angleAt(c), 2) + " deg, voltage difference " + num(dv_pct, 2) + " %");
+      d.close_at_s = ta.t_s[c];
+      d.angle_at_close_deg = angleAt(c);
       return d;
     }
     if (std::abs(df) < std::abs(ta.f_hz[best_f] - tb.f_hz[best_f])) best_f = k;
@@ -180,9 +193,16 @@ InterlockDecision checkSswClose(const std::string& sw, const SideState& a, const
   }
   InterlockDecision d;
   if (std::abs(theta0) <= limit + kMargin) {
-    d = accept(who + " synchronized close at once: angle difference " + num(theta0, 2) +
-               " deg within " + num(limit, 1) + " deg");
-    d.angle_at_close_deg = theta0;
+    // Within the window already: at the zero crossing if the angle comes nearer to it
+    // (the window's end at the latest), else at once.
+    const bool nearing = slip * theta0 < 0.0;
+    const double t_close = nearing ? std::min(std::abs(theta0) / std::abs(slip), window_s) : 0.0;
+    const double at_close = theta0 + slip * t_close;
+    d = accept(who + " synchronized close " + (t_close > 0.0 ? "after " + num(t_close, 2) + " s" : "at once") +
+               ": angle difference " + num(theta0, 2) + " deg within " + num(limit, 1) + " deg, " + num(at_close, 2) +
+               " deg at the close");
+    d.close_at_s = t_close;
+    d.angle_at_close_deg = at_close;
     return d;
   }
   if (slip == 0.0) {
@@ -192,20 +212,23 @@ InterlockDecision checkSswClose(const std::string& sw, const SideState& a, const
                       " deg and the sides do not slip (equal frequencies), so it never closes");
   }
   const double travel = slip > 0.0 ? travelUp() : travelDown();
-  const double t_close = travel / std::abs(slip);
-  if (t_close > window_s) {
+  const double t_edge = travel / std::abs(slip);
+  if (t_edge > window_s) {
     return refuse(InterlockCode::kSswAngleNotReached,
                   who + " refused: angle difference " + num(theta0, 2) + " deg slipping at " +
                       num(slip, 4) + " deg/s reaches the limit " + num(limit, 1) +
-                      " deg only after " + num(t_close, 1) + " s, beyond the " + num(window_s, 1) +
+                      " deg only after " + num(t_edge, 1) + " s, beyond the " + num(window_s, 1) +
                       " s window");
   }
-  d = accept(who + " synchronized close after " + num(t_close, 2) + " s (angle " + num(theta0, 2) +
-             " deg slipping at " + num(slip, 4) + " deg/s" +
+  // Into the window at t_edge, then on to the zero crossing (the window's end at the latest).
+  const double t_close = std::min(t_edge + limit / std::abs(slip), window_s);
+  const double entry = slip > 0.0 ? -limit : limit;
+  d = accept(who + " synchronized close after " + num(t_close, 2) + " s (in the window from " + num(t_edge, 2) +
+             " s; angle " + num(theta0, 2) + " deg slipping at " + num(slip, 4) + " deg/s" +
              (bias_hz != 0.0 ? ", " + a.name + " biased by " + num(bias_hz, 4) + " Hz)" : ")"));
   d.close_at_s = t_close;
   d.slip_bias_hz = bias_hz;
-  d.angle_at_close_deg = slip > 0.0 ? -limit : limit;
+  d.angle_at_close_deg = entry + slip * (t_close - t_edge);
   return d;
 }
 

@@ -44,6 +44,9 @@ struct SyncLimits {
 InterlockDecision checkEswClose(const std::string& switch_name, const SideState& a,
                                 const SideState& b);
 
+// The synchronizer under a constant slip. It closes once the angle difference is inside
+// the window and no longer comes nearer to zero: at the zero crossing when the slip
+// carries it there (at the window's end at the latest), at once when it does not.
 // window_s: how long the synchronizer may wait (the step, e.g. 900 s).
 InterlockDecision checkSswClose(const std::string& switch_name, const SideState& a,
                                 const SideState& b, const SyncLimits& limits, double window_s);
@@ -54,9 +57,12 @@ struct SideTrajectory {
 };
 
 // The synchronizer on simulated sides (both live; the instants t_s the same on both, in
-// order): it closes at the first sample at which the frequency and angle differences are
-// within the limits (the voltage magnitudes, a and b's v_pu, taken as constant over the
-// window). Refused when no sample is, with the closest approach in the reason.
+// order): from the first sample at which the frequency and angle differences are within
+// the limits, it waits while the angle still comes nearer to zero and closes at the first
+// closest approach (a synchronizer aims at phase coincidence; the window only permits; a
+// close at the window's edge swings the islands' powers by the whole window angle). The
+// voltage magnitudes, a and b's v_pu, are taken as constant over the window. Refused when
+// no sample is within the limits, with the closest approach in the reason.
 // limits.assist_slip_hz is not applied here: a speed bias changes the trajectories.
 InterlockDecision checkSswCloseOver(const std::string& switch_name, const SideState& a, const SideState& b,
                                     const SideTrajectory& ta, const SideTrajectory& tb, const SyncLimits& limits);

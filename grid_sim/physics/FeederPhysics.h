@@ -141,9 +141,10 @@ class FeederPhysics {
   std::string syncCheck(int switch_index, const gridsim::Topology& topology) const;
 
   // The synchronizer of this interval. Each named SSW that ties two live islands, in
-  // order, closes at the first instant of the interval (10 ms samples) at which the
-  // slip, the voltage difference and the angle difference are all inside the scenario's
-  // window, computed from the two islands simulated apart under this interval's meter
+  // order, closes at the phase coincidence that follows the first instant of the
+  // interval (10 ms samples) at which the slip, the voltage difference and the angle
+  // difference are all inside the scenario's window (checkSswCloseOver), computed from
+  // the two islands simulated apart under this interval's meter
   // readings, PV and shifts (the voltages from the last AC solution). When they would
   // settle slipping slower than assist_slip_hz and the angle never comes in, the
   // incoming island (the one without the TG, else the lighter) gets a speed bias

@@ -316,8 +316,10 @@ def test_secure():
             check(energized == rec[k]["energized"] and closed == rec[k]["closed"],
                   f"step {k}: the secured dashboard has blocks {energized} and switches {closed}, "
                   f"recorded {rec[k]['energized']} and {rec[k]['closed']}")
-            # GridEvents keeps 1 sample for late joiners: step 0's may be gone as well.
-            check(s["events"] is not None or k == 0, f"step {k}: no GridEvents reached the observer")
+        # GridEvents keeps the run's steps for late joiners: every step's reaches it,
+        # however late its handshake ended.
+        with_events = [s["step"] for s in state["steps"] if s["events"] is not None]
+        check(with_events == [0, 1, 2, 3], f"GridEvents of steps {with_events} reached the observer, expected 0-3")
     finally:
         rc = dash.stop()
     check(rc == 0, f"dashboard exit code {rc} on SIGTERM")
