@@ -100,6 +100,7 @@ struct MpcSpec {
   // The stated bound on a realized step's departure from the planned one (PlanVerifier.h's
   // MismatchSpec): the frequency rows and the plan check hold for every step within it.
   double mismatch_base_kw = keyDefault("mpc", "mismatch_base_kw");
+  double gei_residual_kw = keyDefault("mpc", "gei_residual_kw");
   double passive_error_frac = keyDefault("mpc", "passive_error_frac");
   double mismatch_sigmas = keyDefault("mpc", "mismatch_sigmas");
   double capacity_margin = keyDefault("mpc", "capacity_margin");

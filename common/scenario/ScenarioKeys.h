@@ -150,15 +150,19 @@ inline constexpr ScenarioKey kScenarioKeys[] = {
               "of their limits (what the realized steps may differ by is the stated mismatch below); grid_sim "
               "checks the real limits"),
     numberKey("mpc", "mismatch_base_kw", "kW", 0, 1000, 1.0,
-              "how far an island's realized GFM output may be from the planned one whatever is served: AC "
-              "losses the lossless model leaves out and GEI houses whose battery is at a limit and cannot hold "
-              "the meter at the dispatch; the frequency rows and the plan check hold for every step within it"),
+              "how far an island's realized GFM output may be from the planned one whatever is served (AC "
+              "losses the lossless model leaves out, reactive power, imbalance); the frequency rows and the "
+              "plan check hold for every step within it"),
+    numberKey("mpc", "gei_residual_kw", "kW", 0, 100, 0.05,
+              "standard deviation of one served GEI house's meter off its dispatch (its battery at a power, "
+              "ramp or energy limit cannot hold the meter there), independently of the others"),
     numberKey("mpc", "passive_error_frac", "", 0, 1, 0.05,
               "each passive house's load may be off its published forecast by up to this fraction, "
               "independently of the others (the houses' simulated error is uniform within +-5 %)"),
     numberKey("mpc", "mismatch_sigmas", "", 0, 10, 3,
-              "standard deviations of the passive houses' summed forecast error added to mismatch_base_kw "
-              "(sigma = passive_error_frac / sqrt(3) * sqrt(sum of the served forecasts squared))"),
+              "standard deviations of the island's summed house errors added to mismatch_base_kw (sigma^2 = "
+              "(passive_error_frac^2 / 3) * sum of the passive forecasts squared + GEI houses * "
+              "gei_residual_kw^2)"),
     numberKey("mpc", "capacity_margin", "", 0, 0.9, 0.15,
               "the plan keeps each GFM's apparent power within (1 - capacity_margin) of its rating"),
     numberKey("mpc", "verify_tolerance", "", 0, 0.5, 0.02,

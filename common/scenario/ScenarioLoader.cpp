@@ -265,6 +265,7 @@ Scenario loadScenario(const std::string& path) {
     s.mpc.threads = static_cast<int>(m.number("threads"));
     s.mpc.frequency_margin = m.number("frequency_margin");
     s.mpc.mismatch_base_kw = m.number("mismatch_base_kw");
+    s.mpc.gei_residual_kw = m.number("gei_residual_kw");
     s.mpc.passive_error_frac = m.number("passive_error_frac");
     s.mpc.mismatch_sigmas = m.number("mismatch_sigmas");
     s.mpc.capacity_margin = m.number("capacity_margin");

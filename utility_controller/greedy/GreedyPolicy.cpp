@@ -98,17 +98,19 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
     for (size_t i = 0; i < s.pvs.size(); ++i)
       if (s.pvs[i].block == b && !pv[i].empty()) pv_kw[isl] += std::max(0.0, pv[i][0]);
   };
-  std::map<int, double> passive_sq_kw2;  // the island's passive forecasts squared (StepMismatch.h)
+  std::map<int, mpc::IslandHouses> island_houses;  // what the stated mismatch needs (StepMismatch.h)
   auto addHouse = [&](const scenario::HouseSpec& h, double sign) {
     const auto kw = housePhaseKw(h, ranges);
     for (int p = 0; p < 3; ++p) phase_kw[island[h.block]][static_cast<std::size_t>(p)] += sign * kw[static_cast<std::size_t>(p)];
     const double total = kw[0] + kw[1] + kw[2];
-    if (!scenario::hasGei(s, h.id)) passive_sq_kw2[island[h.block]] += sign * total * total;
+    auto& counted = island_houses[island[h.block]];
+    if (scenario::hasGei(s, h.id)) counted.gei_houses += sign > 0 ? 1 : -1;
+    else counted.passive_forecast_sq_sum_kw2 += sign * total * total;
   };
   const auto mismatch = mpc::mismatchOf(s.mpc);
   auto safe = [&](int isl) {
     return islandProblem(s, grid, island_gfms[isl], isl == tg_island, phase_kw[isl], pv_kw[isl],
-                         mpc::statedMismatchKw(mismatch, passive_sq_kw2[isl]))
+                         mpc::statedMismatchKw(mismatch, island_houses[isl]))
         .empty();
   };
   for (int b = 0; b < nb; ++b)
@@ -171,7 +173,7 @@ state::PlanDecision planGreedy(const scenario::Scenario& s, const state::GridSna
       auto weight = [&](int i) { return mpc::droopWeight(s.gfms[i].s_rated_kva, s.gfms[i].damping_pu, s.gfms[i].droop_pu); };
       double total = 0;
       for (int i : island_gfms[isl]) total += weight(i);
-      if (total > 0) gp.mismatch_kw = mpc::statedMismatchKw(mismatch, passive_sq_kw2[isl]) * weight(static_cast<int>(g)) / total;
+      if (total > 0) gp.mismatch_kw = mpc::statedMismatchKw(mismatch, island_houses[isl]) * weight(static_cast<int>(g)) / total;
     }
     plan.gfms.push_back(gp);
   }

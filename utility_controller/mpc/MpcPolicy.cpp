@@ -205,23 +205,26 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
     in.houses.push_back(m);
   }
   // Each GFM's share (by its droop, D + k_f) of its island's stated mismatch, from the
-  // passive houses of the island's blocks (served now or not: the plan may pick them up in
+  // houses of the island's blocks (served now or not: the plan may pick them up in
   // interval 1); the plan check recomputes it with those the plan serves.
   {
     auto islandOf = [&](int bus) {
       const auto& b = in.network.blocks[in.network.buses[bus].block];
       return b.energized_now ? b.island_now : -1;
     };
-    std::map<int, double> sq_sum, weight;
-    for (const auto& h : in.houses)
-      if (!h.has_gei && !h.forecast_kw.empty() && islandOf(h.bus) >= 0)
-        sq_sum[islandOf(h.bus)] += h.forecast_kw[0] * h.forecast_kw[0];
+    std::map<int, IslandHouses> houses;
+    std::map<int, double> weight;
+    for (const auto& h : in.houses) {
+      if (islandOf(h.bus) < 0) continue;
+      if (h.has_gei) ++houses[islandOf(h.bus)].gei_houses;
+      else if (!h.forecast_kw.empty()) houses[islandOf(h.bus)].passive_forecast_sq_sum_kw2 += h.forecast_kw[0] * h.forecast_kw[0];
+    }
     auto weightOf = [](const milp::Gfm& g) { return droopWeight(g.s_rated_kva, g.damping_pu, g.droop_pu); };
     for (const auto& g : in.gfms) weight[islandOf(g.bus)] += weightOf(g);
     for (auto& g : in.gfms) {
       const int isl = islandOf(g.bus);
       const double share = isl >= 0 && weight[isl] > 0 ? weightOf(g) / weight[isl] : 1.0;
-      g.step_mismatch_kw = share * statedMismatchKw(verify_limits_.mismatch, isl >= 0 ? sq_sum[isl] : 0.0);
+      g.step_mismatch_kw = share * statedMismatchKw(verify_limits_.mismatch, isl >= 0 ? houses[isl] : IslandHouses{});
     }
   }
   in.tg.bus = tg_bus_;

@@ -134,28 +134,32 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
       verdict.gfms[g].f_start_hz = state.f_hz;
     }
     // Both ends of the island's stated mismatch (one simulation when there is none): the
-    // passive houses the plan serves in interval 1 in this island.
-    double sq_sum = 0;
+    // houses the plan serves in interval 1 in this island.
+    IslandHouses served;
     for (std::size_t h = 0; h < in.houses.size() && h < plan.houses.size(); ++h) {
       const auto& H = in.houses[h];
       const auto& hp = plan.houses[h];
-      if (H.has_gei || hp.picked_up.empty() || !hp.picked_up[0] || hp.dispatch_kw.empty()) continue;
+      if (hp.picked_up.empty() || !hp.picked_up[0] || hp.dispatch_kw.empty()) continue;
       const int b = net.buses[H.bus].block;
-      if (plan.block_energized[b][0] && next.find(b) == roots[isl]) sq_sum += hp.dispatch_kw[0] * hp.dispatch_kw[0];
+      if (!plan.block_energized[b][0] || next.find(b) != roots[isl]) continue;
+      if (H.has_gei) ++served.gei_houses;
+      else served.passive_forecast_sq_sum_kw2 += hp.dispatch_kw[0] * hp.dispatch_kw[0];
     }
-    const double mismatch_kw = statedMismatchKw(lim.mismatch, sq_sum);
+    const double mismatch_kw = statedMismatchKw(lim.mismatch, served);
     auto weightOf = [&](std::size_t g) { return droopWeight(in.gfms[g].s_rated_kva, in.gfms[g].damping_pu, in.gfms[g].droop_pu); };
     double weight = 0;
     for (std::size_t g : order) weight += weightOf(g);
     for (std::size_t g : order) verdict.gfms[g].mismatch_kw = weight > 0 ? mismatch_kw * weightOf(g) / weight : 0.0;
     std::vector<double> ends{step_kw - mismatch_kw};
     if (mismatch_kw > 0.0) ends.push_back(step_kw + mismatch_kw);
-    for (double end_kw : ends) {
-      const auto r = dynamics::simulateIsland(units, state, {{0.0, before_kw + end_kw}}, o);
-      const double keep = 1.0 - lim.tolerance, nom = o.f_nom_hz;
-      auto ratio = [&](double excursion, double room) { return room > 0 ? excursion / (keep * room) : 1e9; };
-      for (std::size_t j = 0; j < order.size(); ++j) {
-        auto& v = verdict.gfms[order[j]];
+    const double keep = 1.0 - lim.tolerance, nom = o.f_nom_hz;
+    auto ratio = [&](double excursion, double room) { return room > 0 ? excursion / (keep * room) : 1e9; };
+    // One simulation's excursions against the limits, noted on `members`; `merged`: the
+    // interval's island (else an island before its synchronizing close: its settling is
+    // the merge's, so no QSS).
+    auto judge = [&](const dynamics::IslandSimResult& r, const std::vector<std::size_t>& members, bool merged) {
+      for (std::size_t g : members) {
+        auto& v = verdict.gfms[g];
         auto note = [&](double x, const char* what) {
           if (x > v.ratio) v.ratio = x, v.worst = what;
         };
@@ -166,13 +170,69 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
         v.f_min_hz = std::min(v.f_min_hz, r.f_min_hz);
         v.f_max_hz = std::max(v.f_max_hz, r.f_max_hz);
         if (std::abs(r.rocof_max_hz_s) > std::abs(v.rocof_hz_s)) v.rocof_hz_s = r.rocof_max_hz_s;
+        note(ratio(nom - r.f_min_hz, nom - lim.frequency_min_hz), merged ? "band (low)" : "band (low) before the merge");
+        note(ratio(r.f_max_hz - nom, lim.frequency_max_hz - nom), merged ? "band (high)" : "band (high) before the merge");
+        note(ratio(std::max(r.f_start_hz - r.f_min_hz, r.f_max_hz - r.f_start_hz), lim.nadir_max_deviation_hz),
+             merged ? "nadir" : "nadir before the merge");
+        note(ratio(std::abs(r.rocof_max_hz_s), lim.rocof_hz_per_s), merged ? "RoCoF" : "RoCoF before the merge");
+        if (!merged) continue;
         v.f_end_hz = r.f_end_hz;
-        note(ratio(nom - r.f_min_hz, nom - lim.frequency_min_hz), "band (low)");
-        note(ratio(r.f_max_hz - nom, lim.frequency_max_hz - nom), "band (high)");
-        note(ratio(std::max(r.f_start_hz - r.f_min_hz, r.f_max_hz - r.f_start_hz), lim.nadir_max_deviation_hz), "nadir");
-        note(ratio(std::abs(r.rocof_max_hz_s), lim.rocof_hz_per_s), "RoCoF");
         note(ratio(std::abs(r.f_end_hz - nom), lim.qss_max_deviation_hz), "QSS");
       }
+    };
+    for (double end_kw : ends) judge(dynamics::simulateIsland(units, state, {{0.0, before_kw + end_kw}}, o), order, true);
+
+    // Islands live now that synchronize in interval 1 run apart until the synchronizer
+    // closes (any instant of the interval, or never): each is checked alone with its own
+    // blocks' planned load (a block an ESW energizes loads only its side) and the shifts.
+    int live_groups = 0;
+    for (const auto& kv : groups) live_groups += kv.first >= 0 ? 1 : 0;
+    if (live_groups < 2) continue;
+    Islands apart(nb);
+    for (std::size_t sw = 0; sw < net.switches.size(); ++sw) {
+      const auto& w = net.switches[sw];
+      if (!plan.switch_closed[sw][0] || !plan.block_energized[w.block_a][0] || !plan.block_energized[w.block_b][0]) continue;
+      const auto &A = net.blocks[w.block_a], &B = net.blocks[w.block_b];
+      if (!w.closed_now && A.energized_now && B.energized_now && A.island_now != B.island_now) continue;  // the tie
+      apart.join(w.block_a, w.block_b);
+    }
+    std::map<int, double> load_kw, houses_sq_kw2;  // by apart root: planned net load, passive forecasts^2
+    std::map<int, int> gei_houses;
+    for (std::size_t h = 0; h < in.houses.size() && h < plan.houses.size(); ++h) {
+      const auto& hp = plan.houses[h];
+      if (hp.picked_up.empty() || !hp.picked_up[0] || hp.dispatch_kw.empty()) continue;
+      const int b = net.buses[in.houses[h].bus].block;
+      if (!plan.block_energized[b][0] || next.find(b) != roots[isl]) continue;
+      load_kw[apart.find(b)] += hp.dispatch_kw[0];
+      if (in.houses[h].has_gei) ++gei_houses[apart.find(b)];
+      else houses_sq_kw2[apart.find(b)] += hp.dispatch_kw[0] * hp.dispatch_kw[0];
+    }
+    for (std::size_t p = 0; p < in.pvs.size() && p < plan.pv_kw.size(); ++p) {
+      const int b = net.buses[in.pvs[p].bus].block;
+      if (!plan.pv_kw[p].empty() && plan.block_energized[b][0] && next.find(b) == roots[isl])
+        load_kw[apart.find(b)] -= plan.pv_kw[p][0];
+    }
+    for (const auto& [key, members] : groups) {
+      if (key < 0) continue;
+      const int root = apart.find(net.buses[in.gfms[members.front()].bus].block);
+      std::vector<dynamics::GfmUnit> alone;
+      dynamics::IslandState st;
+      st.f_hz = in.gfms[members.front()].f_now_hz;
+      double settled_kw = 0, now_kw = 0;
+      for (std::size_t g : members) {
+        const auto& G = in.gfms[g];
+        const double dwi = (st.f_hz - o.f_nom_hz) / o.f_nom_hz - G.shift_now_hz / o.f_nom_hz;
+        st.p_m_kw.push_back(-G.droop_pu * G.s_rated_kva * dwi);
+        settled_kw += -(G.damping_pu + G.droop_pu) * G.s_rated_kva * dwi;
+        now_kw += G.p_now_kw;
+        alone.push_back({G.name, paramsOf(G), 0.0, plan.gfms[g].shift_hz.empty() ? 0.0 : plan.gfms[g].shift_hz[0]});
+      }
+      const double step_alone = load_kw[root] - now_kw;
+      const double e_alone = statedMismatchKw(lim.mismatch, {houses_sq_kw2[root], gei_houses[root]});
+      std::vector<double> alone_ends{step_alone - e_alone};
+      if (e_alone > 0.0) alone_ends.push_back(step_alone + e_alone);
+      for (double end_kw : alone_ends)
+        judge(dynamics::simulateIsland(alone, st, {{0.0, settled_kw + end_kw}}, o), members, false);
     }
   }
   for (const auto& v : verdict.gfms)

@@ -114,12 +114,19 @@ TEST(mpc_verifier, AStatedMismatchNarrowsThePlannedStepByItself) {
   EXPECT_FALSE(verifyFirstInterval(f.in, milp::planStep(f.in).plan, lim).ok);
 }
 
-// Passive houses' forecast errors add to the stated mismatch as 3 sigma of their sum.
-TEST(mpc_verifier, StatedMismatchOfPassiveHouses) {
-  MismatchSpec m{0.5, 0.05, 3.0};
-  EXPECT_DOUBLE_EQ(statedMismatchKw(m, 0.0), 0.5);
+// The houses' errors add to the stated mismatch as 3 sigma of their sum: passive houses'
+// forecast errors and GEI houses' residuals, independent.
+TEST(mpc_verifier, StatedMismatchOfTheServedHouses) {
+  MismatchSpec m{0.5, 0.05, 0.0, 3.0};
+  EXPECT_DOUBLE_EQ(statedMismatchKw(m, {}), 0.5);
   // Four 5 kW houses: sigma = 0.05 / sqrt(3) * 10 kW.
-  EXPECT_NEAR(statedMismatchKw(m, 4 * 25.0), 0.5 + 3.0 * 0.05 / std::sqrt(3.0) * 10.0, 1e-12);
+  EXPECT_NEAR(statedMismatchKw(m, {4 * 25.0, 0}), 0.5 + 3.0 * 0.05 / std::sqrt(3.0) * 10.0, 1e-12);
+  // 100 GEI houses of 0.05 kW each: sigma 0.5 kW; with the passive ones, in quadrature.
+  m.gei_residual_kw = 0.05;
+  EXPECT_NEAR(statedMismatchKw(m, {0.0, 100}), 0.5 + 3.0 * 0.5, 1e-12);
+  const double passive_sigma = 0.05 / std::sqrt(3.0) * 10.0;
+  EXPECT_NEAR(statedMismatchKw(m, {4 * 25.0, 100}), 0.5 + 3.0 * std::hypot(passive_sigma, 0.5), 1e-12);
+  EXPECT_DOUBLE_EQ(statedMismatchKw(m, {0.0, -3}), 0.5);  // nothing below zero houses
 }
 
 TEST(mpc_verifier, AMergeIsSimulatedAsOneIsland) {
@@ -147,7 +154,51 @@ TEST(mpc_verifier, AMergeIsSimulatedAsOneIsland) {
   ASSERT_EQ(v.gfms.size(), 2u);
   EXPECT_EQ(v.gfms[0].island, v.gfms[1].island);
   EXPECT_NEAR(v.gfms[0].f_start_hz, 59.85, 1e-9);  // equal inertias: the mean
-  EXPECT_DOUBLE_EQ(v.gfms[0].f_min_hz, v.gfms[1].f_min_hz);
+  EXPECT_DOUBLE_EQ(v.gfms[0].f_end_hz, v.gfms[1].f_end_hz);
+  // Until the synchronizer closes, BESS2's island stays at its 59.8 Hz.
+  EXPECT_NEAR(v.gfms[1].f_min_hz, 59.8, 1e-6);
+  EXPECT_LT(v.gfms[0].f_min_hz, 59.85);
+}
+
+// Two live islands synchronize while an ESW energizes a block from one of them: until the
+// close, that island alone carries the block's load. Merged, the 8 kW step on 60 kVA is a
+// RoCoF of 60 x 8 / (2 x 5 x 60) = 0.8 Hz/s; on BESS2 alone, 1.6 Hz/s.
+TEST(mpc_verifier, AnIslandIsCheckedAloneUntilItsSynchronizingClose) {
+  SmallFeeder f(3);
+  const int a = f.block("A", true, 0), b = f.block("B", true, 1), c = f.block("C");
+  const int na = f.bus("a", a, true), nb = f.bus("b", b, true), nc = f.bus("c", c);
+  f.sw("S7", milp::SwitchKind::Ssw, na, nb);
+  f.sw("S3", milp::SwitchKind::Esw, nb, nc);
+  for (int g = 0; g < 2; ++g) {
+    auto& G = f.gfm(g == 0 ? "BESS1" : "BESS2", g == 0 ? na : nb, 30.0);
+    G.damping_pu = 20.0, G.droop_pu = 100.0, G.governor_tau_s = 0.5;
+  }
+  f.passiveHouse("h1", nc, 8.0);
+  milp::BlackStartPlan p;
+  p.n = 3;
+  p.switch_closed = {{true, true, true}, {true, true, true}};
+  p.block_energized = {{true, true, true}, {true, true, true}, {true, true, true}};
+  p.gfms.resize(2);
+  for (auto& g : p.gfms) {
+    g.p_kw[0] = {4.0 / 3, 4.0 / 3, 4.0 / 3};
+    g.shift_hz = {0.0, 0.0, 0.0};
+  }
+  p.houses.resize(1);
+  p.houses[0].dispatch_kw = {8.0, 8.0, 8.0};
+  p.houses[0].picked_up = {true, true, true};
+  auto lim = wide();
+  lim.tolerance = 0.0;
+  lim.nadir_max_deviation_hz = 0.5;
+  lim.rocof_hz_per_s = 1.2;
+  const auto v = verifyFirstInterval(f.in, p, lim);
+  ASSERT_EQ(v.gfms.size(), 2u);
+  EXPECT_FALSE(v.ok);
+  EXPECT_EQ(v.gfms[1].worst, "RoCoF before the merge") << v.describe();
+  EXPECT_NEAR(std::abs(v.gfms[1].rocof_hz_s), 1.6, 0.02);
+  EXPECT_LE(v.gfms[0].ratio, 1.0) << v.describe();  // BESS1's island alone has no step
+  // With room for the island alone (2 Hz/s), it passes.
+  lim.rocof_hz_per_s = 2.0;
+  EXPECT_TRUE(verifyFirstInterval(f.in, p, lim).ok) << verifyFirstInterval(f.in, p, lim).describe();
 }
 
 }  // namespace
