@@ -41,7 +41,9 @@ std::string PlanVerdict::describe() const {
   for (const auto& g : gfms) {
     if (g.ratio <= 1.0) continue;
     o << (first ? "" : "; ") << g.name << ": " << g.worst << " at " << g.ratio << " of its limit (step "
-      << g.step_kw << " kW, shift step " << g.shift_step_hz << " Hz; simulated f " << g.f_min_hz << "-" << g.f_max_hz
+      << g.step_kw << " kW, shift step " << g.shift_step_hz << " Hz";
+    if (std::isfinite(g.step_before_merge_kw)) o << ", its island's step before the merge " << g.step_before_merge_kw << " kW";
+    o << "; simulated f " << g.f_min_hz << "-" << g.f_max_hz
       << " Hz, RoCoF " << g.rocof_hz_s << " Hz/s, QSS " << g.f_end_hz << " Hz)";
     first = false;
   }
@@ -228,6 +230,7 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
         alone.push_back({G.name, paramsOf(G), 0.0, plan.gfms[g].shift_hz.empty() ? 0.0 : plan.gfms[g].shift_hz[0]});
       }
       const double step_alone = load_kw[root] - now_kw;
+      for (std::size_t g : members) verdict.gfms[g].step_before_merge_kw = step_alone;
       const double e_alone = statedMismatchKw(lim.mismatch, {houses_sq_kw2[root], gei_houses[root]});
       std::vector<double> alone_ends{step_alone - e_alone};
       if (e_alone > 0.0) alone_ends.push_back(step_alone + e_alone);

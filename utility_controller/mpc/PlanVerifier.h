@@ -6,6 +6,7 @@
 // sharing one frequency, a merge's inertia-weighted start), so this is what catches what
 // the rows do not see. Plain C++ (no DDS), tested in tests/utility_controller/mpc.
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,8 @@ struct GfmVerdict {
   double f_start_hz = 0, f_min_hz = 0, f_max_hz = 0, f_end_hz = 0, rocof_hz_s = 0;
   double step_kw = 0, shift_step_hz = 0;
   double mismatch_kw = 0;  // its share (by droop) of its island's stated mismatch
+  // Its island's step alone, before a synchronizing close in interval 1 (NaN: no such close).
+  double step_before_merge_kw = std::numeric_limits<double>::quiet_NaN();
   // The largest ratio of a simulated excursion to what its limit allows (<= 1 passes);
   // `worst` names that limit.
   double ratio = 0;

@@ -195,6 +195,9 @@ TEST(mpc_verifier, AnIslandIsCheckedAloneUntilItsSynchronizingClose) {
   EXPECT_FALSE(v.ok);
   EXPECT_EQ(v.gfms[1].worst, "RoCoF before the merge") << v.describe();
   EXPECT_NEAR(std::abs(v.gfms[1].rocof_hz_s), 1.6, 0.02);
+  EXPECT_NEAR(v.gfms[1].step_before_merge_kw, 8.0, 1e-9);
+  EXPECT_NEAR(v.gfms[0].step_before_merge_kw, 0.0, 1e-9);
+  EXPECT_NE(v.describe().find("its island's step before the merge 8 kW"), std::string::npos) << v.describe();
   EXPECT_LE(v.gfms[0].ratio, 1.0) << v.describe();  // BESS1's island alone has no step
   // With room for the island alone (2 Hz/s), it passes.
   lim.rocof_hz_per_s = 2.0;
