@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""Asserts, on the recorded default run that e2e_default_run makes with two kill -9 and
-restarts (house_38 before its range at step 5, the utility before its plan at step 9, each
-back 2 s later), that each came back from its checkpoint and nothing was lost: the restart records saying so, no house absent, a plan and every
-house's reading at every step, no recorder row twice.
+"""Asserts, on the recorded default run that e2e_default_run makes with three kill -9 and
+restarts (house_38 before its range at step 5, the utility before its plan at step 9,
+grid_sim once step 12's plan clock is out, each back 2 s later), that each came back from
+its checkpoint and nothing was lost: the restart records saying so, no house absent, a
+plan and every house's reading at every step, no recorder row twice, grid_sim's own files
+with one row per step (and GFM or block).
 
     check_restarts.py RUN_DIR
 """
@@ -24,11 +26,13 @@ def main():
             failures.append(msg)
 
     rs = {r["who"]: r for r in s.get("restarts", [])}
-    check(sorted(rs) == ["house_38", "utility"], f"two restarts recorded, house_38 and the utility: {s.get('restarts')}")
+    check(sorted(rs) == ["grid_sim", "house_38", "utility"],
+          f"three restarts recorded, grid_sim, house_38 and the utility: {s.get('restarts')}")
     check("checkpoint after step 4" in rs.get("house_38", {}).get("said", ""), f"house_38 from its checkpoint after step 4: {rs.get('house_38')}")
     check("checkpoint after step 8" in rs.get("utility", {}).get("said", ""), f"the utility from its checkpoint after step 8: {rs.get('utility')}")
+    check(rs.get("grid_sim", {}).get("said") == "resumed after step 11", f"grid_sim resumed after step 11: {rs.get('grid_sim')}")
     log = (run / "logs/restarts.log").read_text() if (run / "logs/restarts.log").exists() else ""
-    check(log.count("restarted (1)") == 2, f"restarts.log names both: {log!r}")
+    check(log.count("restarted (1)") == 3, f"restarts.log names all three: {log!r}")
     check(not s.get("absent_houses"), f"no house absent: {s.get('absent_houses')}")
     steps = s["steps"]
     plans = collections.Counter(int(r["step"]) for r in csv.DictReader(open(run / "ControlPlan.csv")))
@@ -40,6 +44,11 @@ def main():
     check(len(ranges) == len(set(ranges)), "no FlexibilityRange row twice")
     lines = (run / "houses/house_38.csv").read_text().splitlines()
     check(len(lines) == 1 + steps, f"house_38's private log holds all {steps} steps: {len(lines) - 1} rows")
+    for name, keys in (("GridState.csv", ()), ("GridEvents.csv", ()), ("gfm.csv", ("gfm",)), ("blocks.csv", ("block",))):
+        rows = [(int(r["step"]),) + tuple(r[k] for k in keys) for r in csv.DictReader(open(run / name))]
+        per_step = collections.Counter(k[0] for k in rows)
+        check(len(rows) == len(set(rows)) and sorted(per_step) == list(range(steps)) and len(set(per_step.values())) == 1,
+              f"{name}: every step once per {'/'.join(keys) or 'step'}, none twice ({len(rows)} rows, {len(per_step)} steps)")
     check(s.get("second_utility_samples") == 0, f"the restarted utility is no second utility ({s.get('second_utility_samples')})")
     print(f"{len(failures)} failed" if failures else "every restart came back from its checkpoint, nothing lost")
     return 1 if failures else 0
