@@ -4,7 +4,9 @@
 # a fixed RTPS participant id, which fixes its ports, and announces itself to the peers it
 # is given. Fast DDS 2.9 ignores a handshake from a participant it has not discovered
 # (eProsima/Fast-DDS#5071), so both sides of every pair announce themselves to each other.
-#   grid_sim (id 0) and the utility (id 1): to each other;
+#   grid_sim (id 0) and the utility (id 1): to each other and to id 119 on the hubs'
+#     address, an observer's (a dashboard's), so that one started before the run is
+#     discovered at once, not at its next periodic announcement;
 #   group g of up to GEI_DDS_HOUSES_PER_GROUP houses (default 10): grid_sim's participant
 #     for it (id 2+2g) and the utility's (id 3+2g), on the hubs' address, to the group's
 #     houses and to each other (common/dds/HouseParticipants.h);
@@ -31,8 +33,8 @@ unicast_layout() {
     return 2
   fi
   declare -gA layout_id=() layout_peers=() layout_groups=()
-  layout_id[grid_sim]=0; layout_peers[grid_sim]="$hub:$(layout_port 1)"
-  layout_id[utility]=1; layout_peers[utility]="$hub:$(layout_port 0)"
+  layout_id[grid_sim]=0; layout_peers[grid_sim]="$hub:$(layout_port 1),$hub:$(layout_port 119)"
+  layout_id[utility]=1; layout_peers[utility]="$hub:$(layout_port 0),$hub:$(layout_port 119)"
   local -A next_id=()
   local -a members=() member_peers=()
   for entry in "$@"; do

@@ -306,6 +306,7 @@ def test_secure():
             time.sleep(0.2)
         rec = recorded(out)
         got = [s["step"] for s in state["steps"] if s["grid"]]
+        print(f"the secured dashboard has the GridStates of steps {got}")
         # Its authentication handshake may end after step 0's GridState has left the
         # writer's history (2 samples kept for late joiners): from step 1 on, every step.
         check(got in ([0, 1, 2, 3], [1, 2, 3]), f"the secured dashboard saw steps {got}, expected 0-3 or 1-3")
