@@ -554,10 +554,14 @@ class FeederRun {
     for (int gi = 0; gi < static_cast<int>(s_.gfms.size()); ++gi) {
       const double floor_kwh = s_.gfms[gi].soc_min * s_.gfms[gi].e_max_kwh;
       if (topology_.gfmTripped(gi) || physics_.energyKwh(gi) > floor_kwh + 1e-9) continue;
-      topology_.tripGfm(gi);
-      log_.warn("step {} {}: GFM {} tripped: its battery is at {:.3f} kWh, its floor {:.3f} kWh (soc_min {})", k,
-                formatClock(t_k), s_.gfms[gi].name, physics_.energyKwh(gi), floor_kwh, s_.gfms[gi].soc_min);
-      st_.gfm_trips.push_back({{"gfm", s_.gfms[gi].name}, {"step", k}, {"time", formatClock(t_k + s_.dt_s)}});
+      const auto opened = topology_.tripGfm(gi);
+      std::string names;
+      for (const auto& n : opened) names += (names.empty() ? "" : ", ") + n;
+      log_.warn("step {} {}: GFM {} tripped: its battery is at {:.3f} kWh, its floor {:.3f} kWh (soc_min {}){}", k,
+                formatClock(t_k), s_.gfms[gi].name, physics_.energyKwh(gi), floor_kwh, s_.gfms[gi].soc_min,
+                opened.empty() ? std::string{} : "; the switches of its dark island open: " + names);
+      st_.gfm_trips.push_back(
+          {{"gfm", s_.gfms[gi].name}, {"step", k}, {"time", formatClock(t_k + s_.dt_s)}, {"switches_opened", opened}});
     }
     return Stage::kRecord;
   }
@@ -629,7 +633,11 @@ class FeederRun {
     for (int id : st_.absent)
       if (!st_.absent_before.count(id)) what.push_back("house " + std::to_string(id) + " absent");
     for (const auto& t : st_.gfm_trips)
-      if (t["step"] == k) what.push_back("GFM " + t["gfm"].get<std::string>() + " tripped at its energy floor");
+      if (t["step"] == k) {
+        std::string w = "GFM " + t["gfm"].get<std::string>() + " tripped at its energy floor";
+        for (const auto& n : t.value("switches_opened", nlohmann::json::array())) w += "; switch " + n.get<std::string>() + " opened";
+        what.push_back(w);
+      }
     for (auto& w : what) {
       if (ev.events().size() >= 64) break;
       ev.events().push_back(w.substr(0, 200).c_str());

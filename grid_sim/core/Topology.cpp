@@ -18,10 +18,18 @@ void Topology::setTgAvailable(bool available) {
   recompute();
 }
 
-void Topology::tripGfm(int g) {
-  if (g < 0 || g >= static_cast<int>(tripped_.size())) return;
+std::vector<std::string> Topology::tripGfm(int g) {
+  std::vector<std::string> opened;
+  if (g < 0 || g >= static_cast<int>(tripped_.size())) return opened;
   tripped_[g] = true;
   recompute();
+  for (size_t i = 0; i < s_.switches.size(); ++i) {
+    const auto& w = s_.switches[i];
+    if (!closed_[i] || blockEnergized(w.block_a) || blockEnergized(w.block_b)) continue;
+    closed_[i] = false;
+    opened.push_back(w.name);
+  }
+  return opened;
 }
 
 bool Topology::isSourceBlock(int b) const {

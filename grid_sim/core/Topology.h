@@ -30,8 +30,10 @@ class Topology {
   void setTgAvailable(bool available);
   // GFM g leaves service for good (its battery reached its floor): its block is a source
   // no more, so its island goes dark unless another source feeds it, and the houses of
-  // every dead block are unserved.
-  void tripGfm(int g);
+  // every dead block are unserved. The switches of a dark island open (sectionalizers
+  // open on loss of voltage), so that its blocks are picked up again one ESW at a time
+  // (and a plan never finds closed switches between dead blocks); returns their names.
+  std::vector<std::string> tripGfm(int g);
   bool gfmTripped(int g) const { return tripped_[g]; }
   // Applies close commands in the given order through the interlocks; returns refusals.
   std::vector<Refusal> closeSwitches(const std::vector<std::string>& names,

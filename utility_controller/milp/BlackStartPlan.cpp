@@ -146,11 +146,14 @@ BlackStartPlan fallbackPlan(const BlackStartInput& in, const std::string& reason
       const bool live = net.blocks[net.buses[H.bus].block].energized_now;
       auto& hp = p.houses[h];
       if (H.has_gei) {
-        // What the previous plan had for this interval (else zero net power), inside the
-        // house's range: the lower bound, every house's largest export at once, is a step
-        // the GFMs cannot take.
+        // Held where the previous plan had it in the interval just ended (else zero net
+        // power), inside the house's range: that is the load the GFMs carry now. Not the
+        // previous plan's later intervals: those were planned with its switching (a TG
+        // resynchronized, islands merged) that a fallback does not do; on a default run
+        // they asked the two GFMs for 59 and 66 kVA a phase once the TG was due. Not the
+        // lower bound: every house's largest export at once is a step the GFMs cannot take.
         hp.picked_up[k] = live;
-        const double want = previousDispatch(previous, H.id, k + 1).value_or(0.0);
+        const double want = previousDispatch(previous, H.id, 0).value_or(0.0);
         hp.dispatch_kw[k] = live ? std::clamp(want, H.lower_kw[k], std::max(H.lower_kw[k], H.upper_kw[k])) : 0.0;
       } else {
         hp.picked_up[k] = live && H.picked_up_now;

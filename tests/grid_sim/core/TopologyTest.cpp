@@ -94,7 +94,7 @@ TEST(gridsim_Topology, SyncCheckCanRefuseAnSswBetweenIslands) {
 }
 
 // A GFM whose battery reaches its floor trips: its island goes dark, its houses are
-// unserved; the other GFM's island is untouched.
+// unserved, its switches open; the other GFM's island is untouched.
 TEST(gridsim_Topology, ATrippedGfmBlacksOutItsIslandAndItsHouses) {
   Topology t(scenario());
   ASSERT_TRUE(t.closeSwitches({"S5", "S13"}).empty());  // G1-B4, G2-B11
@@ -110,8 +110,12 @@ TEST(gridsim_Topology, ATrippedGfmBlacksOutItsIslandAndItsHouses) {
   for (size_t g = 0; g < scenario().gfms.size(); ++g)
     if (scenario().gfms[g].block == block("G1")) g1 = static_cast<int>(g);
   ASSERT_GE(g1, 0);
-  t.tripGfm(g1);
+  const auto opened = t.tripGfm(g1);
   EXPECT_TRUE(t.gfmTripped(g1));
+  // The dark island's switch opens; the live island's stays closed.
+  EXPECT_EQ(opened, std::vector<std::string>{"S5"});
+  EXPECT_FALSE(t.switchClosed(t.switchIndex("S5")));
+  EXPECT_TRUE(t.switchClosed(t.switchIndex("S13")));
   EXPECT_FALSE(t.blockEnergized(block("G1")));
   EXPECT_FALSE(t.blockEnergized(block("B4")));
   EXPECT_FALSE(t.houseServed(in_b4));

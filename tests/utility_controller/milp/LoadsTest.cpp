@@ -151,6 +151,24 @@ TEST(milp_fallback, KeepsStateAndLowerBounds) {
   EXPECT_EQ(step.houses[0].p_ref_kw.size(), 6u);
 }
 
+// A fallback holds each GEI house where the previous plan had it in the interval just
+// ended, not where that plan meant to take it (with switching the fallback does not do).
+TEST(milp_fallback, HoldsTheDispatchOfTheIntervalJustEnded) {
+  auto f = loadFeeder();
+  f.in.network.blocks[1].energized_now = true;
+  f.in.network.blocks[1].island_now = 0;
+  f.in.network.switches[0].closed_now = true;
+  f.geiHouse("h1", 1, 0.5, 3.0);
+  BlackStartPlan previous;
+  previous.n = 6;
+  previous.houses.push_back({"h1", true, {1.0, 2.5, 3.0, 3.0, 3.0, 3.0}, {true, true, true, true, true, true}, {}});
+  const auto plan = fallbackPlan(f.in, "no plan passed the frequency check", &previous);
+  for (int k = 0; k < 6; ++k) EXPECT_DOUBLE_EQ(plan.houses[0].dispatch_kw[k], 1.0) << k;
+  // Inside the house's range now.
+  previous.houses[0].dispatch_kw[0] = 0.1;
+  EXPECT_DOUBLE_EQ(fallbackPlan(f.in, "again", &previous).houses[0].dispatch_kw[0], 0.5);
+}
+
 TEST(milp_fallback, InfeasibleSolveYieldsFallback) {
   auto f = loadFeeder();
   f.in.network.blocks[1].energized_now = true;
