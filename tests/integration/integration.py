@@ -303,26 +303,34 @@ def test_gfm_trip():
     """A GFM whose battery reaches its floor trips: BESS1 starts 0.005 kWh above its floor,
     so whatever it supplies takes it there (the houses are passive: a GEI house the greedy
     dispatches at 0 kW holds its meter there and would draw nothing). Its island goes dark
-    from the next step, its houses are unserved then, the trip is in the summary, and the
-    run finishes."""
+    from the next step, its switches open (the MPC's input refuses closed switches between
+    dead blocks; the MPC itself keeps the battery off its floor, so the greedy runs here),
+    its houses are unserved then, the trip is in the summary, and the run finishes."""
     bess1 = '  - name: BESS1\n    bus: "51r"\n    s_rated_kva: 24.5      # paper, Table I\n' \
             '    e_max_kwh: 100         # 4-hour battery at rated power (paper leaves it open)\n'
     scenario = variant([(bess1 + "    soc_initial: 0.9\n", bess1 + "    soc_initial: 0.10005\n"),
                         ("gei_penetration_pct: 100", "gei_penetration_pct: 0")], "gfm_trip")
-    out = run(scenario, 135)
-    s = json.loads((out / "summary.json").read_text())
-    trips = s.get("gfm_trips") or []
-    check([t["gfm"] for t in trips] == ["BESS1"], f"expected BESS1 to trip once, got {trips}")
-    k = trips[0]["step"]
-    g1 = [r for r in rows(out, "blocks.csv") if r["block"] == "G1"]
-    check(g1 and all(r["energized"] == "0" for r in g1 if int(r["step"]) > k),
-          "G1 still energized after BESS1 tripped")
-    # The next step, its houses are dark (later the greedy may feed B4 from BESS2's island).
-    after = [r for r in rows(out, "houses.csv") if int(r["step"]) == k + 1 and r["house"] in ("38", "50")]
-    check(len(after) == 2 and all(r["served"] == "0" for r in after), "a house of BESS1's island was served after the trip")
-    gfm = [r for r in rows(out, "gfm.csv") if r["gfm"] == "BESS2"]
-    check(all(float(r["f_hz"]) > 59.0 for r in gfm), "BESS2's island lost its frequency")
-    print(f"PASS gfm_trip (BESS1 tripped at step {k}; its island dark after, BESS2 untouched)")
+    for controller, domain in (("greedy", 135),):
+        out = run(scenario, domain, "--controller", controller)
+        s = json.loads((out / "summary.json").read_text())
+        trips = s.get("gfm_trips") or []
+        check([t["gfm"] for t in trips] == ["BESS1"], f"{controller}: expected BESS1 to trip once, got {trips}")
+        k = trips[0]["step"]
+        g1 = [r for r in rows(out, "blocks.csv") if r["block"] == "G1"]
+        check(g1 and all(r["energized"] == "0" for r in g1 if int(r["step"]) > k),
+              f"{controller}: G1 still energized after BESS1 tripped")
+        # BESS1 feeds B4 through S5: dark, S5 opens (and may close again later, from elsewhere).
+        check("S5" in trips[0].get("switches_opened", []), f"{controller}: S5 not opened by the trip: {trips}")
+        s5 = [r for r in rows(out, "switches.csv") if r["switch"] == "S5" and int(r["step"]) == k + 1]
+        check(s5 and s5[0]["closed"] == "0", f"{controller}: S5 closed at step {k + 1}, after the trip: {s5}")
+        # The next step, its houses are dark (later B4 may be fed from BESS2's island).
+        after = [r for r in rows(out, "houses.csv") if int(r["step"]) == k + 1 and r["house"] in ("38", "50")]
+        check(len(after) == 2 and all(r["served"] == "0" for r in after),
+              f"{controller}: a house of BESS1's island was served after the trip")
+        gfm = [r for r in rows(out, "gfm.csv") if r["gfm"] == "BESS2"]
+        check(all(float(r["f_hz"]) > 59.0 for r in gfm), f"{controller}: BESS2's island lost its frequency")
+        check(len({int(r["step"]) for r in rows(out, "GridState.csv")}) == s["steps"], f"{controller}: a step is missing")
+        print(f"PASS gfm_trip with {controller} (BESS1 tripped at step {k}; its island dark after, S5 open, BESS2 untouched)")
 
 
 def test_bad_scenario_exit_code():
