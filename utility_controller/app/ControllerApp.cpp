@@ -248,7 +248,18 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
     const auto snapshot = toSnapshot(scenario_, grid_by_step[k]);
     const auto t0 = steady_clock::now();
     const double inputs_ms = duration<double, std::milli>(t0 - phase3_since).count();
-    auto plan = policy_(snapshot, ranges, pv_forecast_(snapshot.time_s));
+    state::PlanDecision plan;
+    try {
+      plan = policy_(snapshot, ranges, pv_forecast_(snapshot.time_s));
+    } catch (const InputError& e) {
+      // A state the planner cannot take (it says what) costs this step's plan, not the
+      // run: grid_sim holds the feeder while no plan comes, and the next state may do.
+      log_->error("step {}: no plan for this grid state ({}); publishing no plan", k, e.what());
+      done_out.write(k, 3, false, "grid state not plannable");
+      planned = k;
+      planning_started = false;
+      continue;
+    }
     plan.solve_s = duration<double>(steady_clock::now() - t0).count();
 
     ControlPlan out;
