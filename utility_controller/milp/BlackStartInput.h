@@ -175,6 +175,11 @@ struct Options {
   // none). On IEEE 123 at 100 % GEI it proves 09:45 on in 0.1-3 s; at 09:00-09:30 it
   // proves 1 % in 14-17 s and is at 0.3-0.8 % after 30 s, within the step's 45 s.
   double bound_time_s = 30.0;
+  // Interval 1: no ESW closes while an SSW synchronizes two live islands. The model shares
+  // a synchronizing interval's steps over the merged island, but the synchronizer closes
+  // some seconds in: until then a block an ESW energizes loads its own side alone. The
+  // plan check's repair sets it when an island fails alone before its close.
+  bool sync_before_pickup_first = false;
 };
 
 struct BlackStartInput {

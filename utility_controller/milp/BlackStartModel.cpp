@@ -86,6 +86,7 @@ class Builder {
     sswPQ();
     sswF();
     eswSameIsland();
+    syncBeforePickup();
     busBlock1();
     busBlock2();
     busBlock5();
@@ -377,6 +378,21 @@ class Builder {
         blockPrev(sw.block_a, k).addTo(e, 1.0);
         blockPrev(sw.block_b, k).addTo(e, 1.0);
         rowLe(tag("ESW_2", "sw=" + sw.name, k), 2.0, e);
+      }
+    }
+  }
+
+  // Options::sync_before_pickup_first: in interval 1, a synchronizing SSW close and an ESW
+  // close exclude each other.
+  void syncBeforePickup() {
+    if (!in_.options.sync_before_pickup_first || n_ < 1) return;
+    for (std::size_t s = 0; s < net_.switches.size(); ++s) {
+      if (net_.switches[s].kind != SwitchKind::Ssw || ix().ssw_sync[s][0] < 0) continue;
+      for (std::size_t e = 0; e < net_.switches.size(); ++e) {
+        if (net_.switches[e].kind != SwitchKind::Esw) continue;
+        Expr x;
+        x.add(ix().ssw_sync[s][0], 1.0).add(ix().sw_closing[e][0], 1.0);
+        rowLe(tag("sync_before_pickup", "sw=" + net_.switches[s].name + "," + net_.switches[e].name, 0), 1.0, x);
       }
     }
   }

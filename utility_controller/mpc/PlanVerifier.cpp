@@ -255,10 +255,20 @@ VerifiedStep planVerified(milp::BlackStartInput in, const milp::BlackStartPlan* 
   while (!out.verdict.ok && out.result.plan.source == milp::PlanSource::Milp) {
     const double left = options.time_limit_s - elapsed();
     if (out.repairs >= options.max_repairs || left < options.min_repair_s) break;
-    for (std::size_t g = 0; g < out.verdict.gfms.size(); ++g) {
-      const double ratio = out.verdict.gfms[g].ratio;
-      if (ratio > 1.0)
-        in.gfms[g].first_step_scale = std::max(0.02, in.gfms[g].first_step_scale * std::min(0.9, 0.98 / ratio));
+    // An island that fails alone before its synchronizing close: first, no pickup by ESW
+    // while it synchronizes (the MILP cannot see that side's load alone); then, as any
+    // failure, a smaller room for the failing GFMs' first step.
+    bool before_merge = false;
+    for (const auto& v : out.verdict.gfms)
+      before_merge |= v.ratio > 1.0 && v.worst.find("before the merge") != std::string::npos;
+    if (before_merge && !in.options.sync_before_pickup_first) {
+      in.options.sync_before_pickup_first = true;
+    } else {
+      for (std::size_t g = 0; g < out.verdict.gfms.size(); ++g) {
+        const double ratio = out.verdict.gfms[g].ratio;
+        if (ratio > 1.0)
+          in.gfms[g].first_step_scale = std::max(0.02, in.gfms[g].first_step_scale * std::min(0.9, 0.98 / ratio));
+      }
     }
     ++out.repairs;
     log(true, "repair " + std::to_string(out.repairs) + ": the first interval fails the frequency check (" +

@@ -35,6 +35,31 @@ SmallFeeder twoIslands(SwitchKind kind) {
   return f;
 }
 
+// Options::sync_before_pickup_first: the two islands synchronize, and an ESW from B
+// would pick up a dead block C with a house, in interval 1; with the option they take
+// turns (and without it the MILP does both at once).
+TEST(milp_ssw, ASynchronizingIntervalPicksUpNothingWhenAsked) {
+  auto f = twoIslands(SwitchKind::Ssw);
+  const int c = f.block("C");
+  const int c1 = f.bus("c1", c);
+  int b1 = -1;
+  for (std::size_t i = 0; i < f.in.network.buses.size(); ++i)
+    if (f.in.network.buses[i].name == "b1") b1 = static_cast<int>(i);
+  ASSERT_GE(b1, 0);
+  const int e = f.sw("E", SwitchKind::Esw, b1, c1);
+  f.geiHouse("hc", c1, 2.0, 4.0);
+  auto both = [&](const BlackStartPlan& p) { return p.switch_closed[0][0] && p.switch_closed[static_cast<std::size_t>(e)][0]; };
+  const auto free = planStep(f.in);
+  ASSERT_EQ(free.outcome.status, SolveStatus::Optimal) << free.log.front();
+  EXPECT_TRUE(both(free.plan)) << "the MILP did not want both at once: the case tests nothing";
+  f.in.options.sync_before_pickup_first = true;
+  const auto asked = planStep(f.in);
+  ASSERT_EQ(asked.outcome.status, SolveStatus::Optimal) << asked.log.front();
+  EXPECT_FALSE(both(asked.plan));
+  EXPECT_TRUE(asked.plan.switch_closed[0][1] && asked.plan.switch_closed[static_cast<std::size_t>(e)][1])
+      << "both by interval 2";
+}
+
 TEST(milp_esw, NeverClosesBetweenTwoEnergizedBlocks) {
   const auto r = planStep(twoIslands(SwitchKind::Esw).in);
   ASSERT_EQ(r.outcome.status, SolveStatus::Optimal) << r.log.front();
