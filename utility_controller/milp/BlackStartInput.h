@@ -180,6 +180,9 @@ struct Options {
   // some seconds in: until then a block an ESW energizes loads its own side alone. The
   // plan check's repair sets it when an island fails alone before its close.
   bool sync_before_pickup_first = false;
+  // Interval 1: no SSW synchronizes two live islands (they stay apart, each planned as
+  // itself); the repair's next step when an island still fails alone before its close.
+  bool no_sync_first = false;
 };
 
 struct BlackStartInput {

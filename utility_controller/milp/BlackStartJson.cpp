@@ -227,7 +227,8 @@ json snapshotToJson(const BlackStartInput& in) {
                   {"capacity_fraction", o.capacity_fraction},
                   {"block_weight_kwh", o.block_weight_kwh},
                   {"state_tolerance", o.state_tolerance},
-                  {"sync_before_pickup_first", o.sync_before_pickup_first}};
+                  {"sync_before_pickup_first", o.sync_before_pickup_first},
+                  {"no_sync_first", o.no_sync_first}};
   return j;
 }
 
@@ -370,7 +371,8 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
   if (r.has(j, "options")) {
     const auto& o = r.object(j["options"], "options",
                              {"time_limit_s", "rel_gap", "threads", "eps_flow_kw", "eps_f_hz",
-                              "shed_penalty", "polygon_sides", "state_tolerance", "block_first", "accept_gap", "min_full_milp_s", "bound_time_s", "capacity_fraction", "block_weight_kwh", "sync_before_pickup_first"});
+                              "shed_penalty", "polygon_sides", "state_tolerance", "block_first", "accept_gap", "min_full_milp_s", "bound_time_s", "capacity_fraction", "block_weight_kwh", "sync_before_pickup_first",
+                              "no_sync_first"});
     auto& op = in.options;
     op.time_limit_s = r.number(o, "time_limit_s", "options", op.time_limit_s);
     op.rel_gap = r.number(o, "rel_gap", "options", op.rel_gap);
@@ -387,6 +389,7 @@ BlackStartInput snapshotFromJson(const json& j, const std::string& file) {
     op.capacity_fraction = r.number(o, "capacity_fraction", "options", op.capacity_fraction);
     op.block_weight_kwh = r.number(o, "block_weight_kwh", "options", op.block_weight_kwh);
     op.sync_before_pickup_first = r.boolean(o, "sync_before_pickup_first", "options", op.sync_before_pickup_first);
+    op.no_sync_first = r.boolean(o, "no_sync_first", "options", op.no_sync_first);
   }
   if (const auto problems = validate(in); !problems.empty()) {
     std::string msg = "inconsistent snapshot:";

@@ -383,9 +383,14 @@ class Builder {
   }
 
   // Options::sync_before_pickup_first: in interval 1, a synchronizing SSW close and an ESW
-  // close exclude each other.
+  // close exclude each other. Options::no_sync_first: no synchronizing close in interval 1
+  // (z = 0 makes SSW_1's c + y_a + y_b <= 2).
   void syncBeforePickup() {
-    if (!in_.options.sync_before_pickup_first || n_ < 1) return;
+    if (n_ < 1) return;
+    if (in_.options.no_sync_first)
+      for (std::size_t s = 0; s < net_.switches.size(); ++s)
+        if (net_.switches[s].kind == SwitchKind::Ssw && ix().ssw_sync[s][0] >= 0) milp().columns[ix().ssw_sync[s][0]].ub = 0.0;
+    if (!in_.options.sync_before_pickup_first) return;
     for (std::size_t s = 0; s < net_.switches.size(); ++s) {
       if (net_.switches[s].kind != SwitchKind::Ssw || ix().ssw_sync[s][0] < 0) continue;
       for (std::size_t e = 0; e < net_.switches.size(); ++e) {

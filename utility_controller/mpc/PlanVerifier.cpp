@@ -256,13 +256,16 @@ VerifiedStep planVerified(milp::BlackStartInput in, const milp::BlackStartPlan* 
     const double left = options.time_limit_s - elapsed();
     if (out.repairs >= options.max_repairs || left < options.min_repair_s) break;
     // An island that fails alone before its synchronizing close: first, no pickup by ESW
-    // while it synchronizes (the MILP cannot see that side's load alone); then, as any
+    // while it synchronizes (the MILP cannot see that side's load alone); then no
+    // synchronizing close in interval 1 (each island planned as itself); then, as any
     // failure, a smaller room for the failing GFMs' first step.
     bool before_merge = false;
     for (const auto& v : out.verdict.gfms)
       before_merge |= v.ratio > 1.0 && v.worst.find("before the merge") != std::string::npos;
     if (before_merge && !in.options.sync_before_pickup_first) {
       in.options.sync_before_pickup_first = true;
+    } else if (before_merge && !in.options.no_sync_first) {
+      in.options.no_sync_first = true;
     } else {
       for (std::size_t g = 0; g < out.verdict.gfms.size(); ++g) {
         const double ratio = out.verdict.gfms[g].ratio;

@@ -58,6 +58,13 @@ TEST(milp_ssw, ASynchronizingIntervalPicksUpNothingWhenAsked) {
   EXPECT_FALSE(both(asked.plan));
   EXPECT_TRUE(asked.plan.switch_closed[0][1] && asked.plan.switch_closed[static_cast<std::size_t>(e)][1])
       << "both by interval 2";
+  // Options::no_sync_first: the islands stay apart in interval 1 and merge after.
+  f.in.options.sync_before_pickup_first = false;
+  f.in.options.no_sync_first = true;
+  const auto apart = planStep(f.in);
+  ASSERT_EQ(apart.outcome.status, SolveStatus::Optimal) << apart.log.front();
+  EXPECT_FALSE(apart.plan.switch_closed[0][0]);
+  EXPECT_TRUE(apart.plan.switch_closed[0][1]);
 }
 
 TEST(milp_esw, NeverClosesBetweenTwoEnergizedBlocks) {

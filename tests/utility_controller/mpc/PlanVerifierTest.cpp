@@ -204,5 +204,40 @@ TEST(mpc_verifier, AnIslandIsCheckedAloneUntilItsSynchronizingClose) {
   EXPECT_TRUE(verifyFirstInterval(f.in, p, lim).ok) << verifyFirstInterval(f.in, p, lim).describe();
 }
 
+// The repair for an island that fails alone before its synchronizing close: the MILP
+// merges A and B and picks C up from B's side in interval 1; B alone (9 kVA) cannot take
+// C's load before the close. The repaired plan does not pick up C from B while they
+// synchronize, and passes.
+TEST(mpc_verifier, AnIslandFailingAloneIsRepairedBySynchronizingFirst) {
+  SmallFeeder f(6);
+  const int a = f.block("A", true, 0), b = f.block("B", true, 1), c = f.block("C");
+  const int ga = f.bus("ga", a, true), gb = f.bus("gb", b, true), a1 = f.bus("a1", a), b1 = f.bus("b1", b);
+  const int c1 = f.bus("c1", c);
+  f.line(ga, a1);
+  f.line(gb, b1);
+  f.sw("S", milp::SwitchKind::Ssw, a1, b1);
+  const int e = f.sw("E", milp::SwitchKind::Esw, b1, c1);
+  for (int g = 0; g < 2; ++g) {
+    auto& G = f.gfm(g == 0 ? "BESS1" : "BESS2", g == 0 ? ga : gb, g == 0 ? 60.0 : 9.0);
+    G.damping_pu = 20.0, G.droop_pu = 100.0, G.governor_tau_s = 0.5;
+    G.rocof_max_hz_per_s = 2.0;
+  }
+  f.geiHouse("ha", a1, 0.0, 12.0);
+  f.geiHouse("hc", c1, 3.0, 6.0);
+  auto lim = wide();
+  lim.rocof_hz_per_s = 2.0;
+  lim.nadir_max_deviation_hz = 0.5;
+  const auto first = milp::planStep(f.in);
+  ASSERT_EQ(first.plan.source, milp::PlanSource::Milp);
+  const auto v = verifyFirstInterval(f.in, first.plan, lim);
+  const bool both = first.plan.switch_closed[0][0] && first.plan.switch_closed[static_cast<std::size_t>(e)][0];
+  ASSERT_TRUE(both && !v.ok && v.gfms[1].worst.find("before the merge") != std::string::npos)
+      << "the case does not test the repair: " << v.describe();
+  const auto step = planVerified(f.in, nullptr, lim, {}, [](bool, const std::string&) {});
+  ASSERT_EQ(step.result.plan.source, milp::PlanSource::Milp) << step.verdict.describe();
+  EXPECT_TRUE(step.verdict.ok) << step.verdict.describe();
+  EXPECT_FALSE(step.result.plan.switch_closed[0][0] && step.result.plan.switch_closed[static_cast<std::size_t>(e)][0]);
+}
+
 }  // namespace
 }  // namespace gei::mpc
