@@ -1,6 +1,7 @@
 #include "utility_controller/milp/BlackStartPlan.h"
 
 #include <algorithm>
+#include <map>
 #include <optional>
 #include <cmath>
 #include <unordered_map>
@@ -135,16 +136,28 @@ BlackStartPlan fallbackPlan(const BlackStartInput& in, const std::string& reason
   p.source = PlanSource::Fallback;
   p.status = "fallback: " + reason;
   const auto& net = in.network;
+  auto islandOf = [&](int bus) {
+    const auto& b = net.blocks[net.buses[bus].block];
+    return b.energized_now ? b.island_now : -1;
+  };
+  // The previous plan's PV setpoint in the interval just ended, by name.
+  auto previousPv = [&](const std::string& name) -> std::optional<double> {
+    if (previous == nullptr) return std::nullopt;
+    for (std::size_t i = 0; i < previous->pv_names.size() && i < previous->pv_kw.size(); ++i)
+      if (previous->pv_names[i] == name && !previous->pv_kw[i].empty()) return previous->pv_kw[i][0];
+    return std::nullopt;
+  };
   for (int k = 0; k < p.n; ++k) {
     for (std::size_t s = 0; s < net.switches.size(); ++s) p.switch_closed[s][k] = net.switches[s].closed_now;
     for (std::size_t b = 0; b < net.blocks.size(); ++b) p.block_energized[b][k] = net.blocks[b].energized_now;
-    for (std::size_t i = 0; i < in.pvs.size(); ++i)
-      if (net.blocks[net.buses[in.pvs[i].bus].block].energized_now)
-        p.pv_kw[i][k] = std::max(0.0, in.pvs[i].forecast_kw[k]);
+    // Each island's load change against the interval just ended (known where the previous
+    // plan had the house), for its PVs to take up below.
+    std::map<int, double> load_change_kw;
     for (std::size_t h = 0; h < in.houses.size(); ++h) {
       const auto& H = in.houses[h];
-      const bool live = net.blocks[net.buses[H.bus].block].energized_now;
+      const bool live = islandOf(H.bus) >= 0;
       auto& hp = p.houses[h];
+      const auto before = previousDispatch(previous, H.id, 0);
       if (H.has_gei) {
         // Held where the previous plan had it in the interval just ended (else zero net
         // power), inside the house's range: that is the load the GFMs carry now. Not the
@@ -153,12 +166,27 @@ BlackStartPlan fallbackPlan(const BlackStartInput& in, const std::string& reason
         // they asked the two GFMs for 59 and 66 kVA a phase once the TG was due. Not the
         // lower bound: every house's largest export at once is a step the GFMs cannot take.
         hp.picked_up[k] = live;
-        const double want = previousDispatch(previous, H.id, 0).value_or(0.0);
+        const double want = before.value_or(0.0);
         hp.dispatch_kw[k] = live ? std::clamp(want, H.lower_kw[k], std::max(H.lower_kw[k], H.upper_kw[k])) : 0.0;
       } else {
         hp.picked_up[k] = live && H.picked_up_now;
         hp.dispatch_kw[k] = hp.picked_up[k] ? H.forecast_kw[k] : 0.0;
       }
+      if (live && before) load_change_kw[islandOf(H.bus)] += hp.dispatch_kw[k] - *before;
+    }
+    // PVs held at the previous plan's setpoint (within what the sun gives), then moved, in
+    // order, to take up their island's load change: a house's range that moved under its
+    // held dispatch is no step for the GFMs while the PVs can follow. (Released to the
+    // full forecast instead, the curtailed PVs of a default run stepped a GFM 13.6 kW down
+    // at 11:00: 3.3 Hz/s.)
+    for (std::size_t i = 0; i < in.pvs.size(); ++i) {
+      const int isl = islandOf(in.pvs[i].bus);
+      if (isl < 0) continue;
+      const double sun = std::max(0.0, in.pvs[i].forecast_kw[k]);
+      const double held = std::clamp(previousPv(in.pvs[i].name).value_or(sun), 0.0, sun);
+      const double kw = std::clamp(held + load_change_kw[isl], 0.0, sun);
+      load_change_kw[isl] -= kw - held;
+      p.pv_kw[i][k] = kw;
     }
   }
   return p;

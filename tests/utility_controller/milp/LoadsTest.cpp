@@ -169,6 +169,34 @@ TEST(milp_fallback, HoldsTheDispatchOfTheIntervalJustEnded) {
   EXPECT_DOUBLE_EQ(fallbackPlan(f.in, "again", &previous).houses[0].dispatch_kw[0], 0.5);
 }
 
+// A fallback holds the PVs at the previous plan's setpoint and moves them to take up the
+// island's load change (a house whose range moved under its held dispatch), within what
+// the sun gives: the GFM's output stays where it is.
+TEST(milp_fallback, PvsHoldTheirSetpointAndTakeUpTheLoadChange) {
+  auto f = loadFeeder();
+  f.in.network.blocks[1].energized_now = true;
+  f.in.network.blocks[1].island_now = 0;
+  f.in.network.switches[0].closed_now = true;
+  f.geiHouse("h1", 1, 0.5, 3.0);  // upper 3.0: a held 4.0 kW comes down by 1 kW
+  f.pv("PV1", 2, 5.0);
+  BlackStartPlan previous;
+  previous.n = 6;
+  previous.houses.push_back({"h1", true, {4.0, 4.0, 4.0, 4.0, 4.0, 4.0}, {true, true, true, true, true, true}, {}});
+  previous.pv_names = {"PV1"};
+  previous.pv_kw = {{2.5, 5.0, 5.0, 5.0, 5.0, 5.0}};
+  const auto plan = fallbackPlan(f.in, "no plan passed the frequency check", &previous);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_DOUBLE_EQ(plan.houses[0].dispatch_kw[k], 3.0) << k;
+    EXPECT_DOUBLE_EQ(plan.pv_kw[0][k], 1.5) << k;  // 2.5 held, 1 kW less for the house
+  }
+  // A load rise is taken up only as far as the sun gives.
+  previous.houses[0].dispatch_kw[0] = 0.0;  // held at 0.5 (its lower bound): +0.5 kW
+  previous.pv_kw[0][0] = 4.8;
+  EXPECT_DOUBLE_EQ(fallbackPlan(f.in, "again", &previous).pv_kw[0][0], 5.0);
+  // Without a previous plan: the forecast.
+  EXPECT_DOUBLE_EQ(fallbackPlan(f.in, "first").pv_kw[0][0], 5.0);
+}
+
 TEST(milp_fallback, InfeasibleSolveYieldsFallback) {
   auto f = loadFeeder();
   f.in.network.blocks[1].energized_now = true;
