@@ -60,17 +60,21 @@ TEST(greedy_Policy, FirstStepClosesTheEswsNextToTheGfms) {
 }
 
 // The safe baseline: B4's 14 houses at 0.5 kW (7 kW) fit in BESS1's rating, but all at
-// once, with the stated mismatch (every house is GEI: mpc.mismatch_base_kw 1 kW plus
-// 3 x 0.05 kW x sqrt(houses)), the step's RoCoF breaks the 1.94 Hz/s the MPC's margin
-// allows (7.92 kW of step with its mismatch, 60 x 7.92 / (2 x 5 x 24.5)): the block is
-// energized and its houses come in only while the step and its mismatch stay within it
-// (12 houses: 6 + 1 + 0.52 kW; 13: 8.04 kW). A source of twice the inertia takes them all.
+// once, with the stated mismatch (every house is GEI: mpc.mismatch_base_kw, 1 kW), the
+// step's RoCoF breaks the 1.94 Hz/s the MPC's margin allows (7.92 kW of step with its
+// mismatch, 60 x 7.92 / (2 x 5 x 24.5)): the block is energized and its houses come in
+// only while the step and its mismatch stay within it (13 houses: 6.5 + 1 kW). With the
+// GEI houses' residual stated as well (mpc.gei_residual_kw 0.05 kW: 3 x 0.05 x sqrt(n)),
+// 12 (6 + 1 + 0.52 kW; 13: 8.04 kW). A source of twice the inertia takes them all.
 TEST(greedy_Policy, HousesWhoseStepBreaksTheRocofWait) {
   Fixture f;
   f.houseLoad(0.5);
   auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
   EXPECT_TRUE(f.closes(p, "S5"));
-  EXPECT_EQ(servedIn(f, p, "B4"), 12);
+  EXPECT_EQ(servedIn(f, p, "B4"), 13);
+  f.s.mpc.gei_residual_kw = 0.05;
+  EXPECT_EQ(servedIn(f, planGreedy(f.s, f.grid, f.ranges, f.pv), "B4"), 12);
+  f.s.mpc.gei_residual_kw = 0.0;
   for (auto& g : f.s.gfms) g.inertia_h_s *= 2.0;
   p = planGreedy(f.s, f.grid, f.ranges, f.pv);
   EXPECT_EQ(servedIn(f, p, "B4"), 14);
