@@ -32,6 +32,31 @@ double planKw(const milp::GfmPlan& g) {
   return p;
 }
 
+// GFMs of one island now, settled at its measured frequency with the shifts applied now:
+// the state to simulate from, their settled and measured outputs, and the units with the
+// plan's shifts for interval 1.
+struct SettledGroup {
+  dynamics::IslandState state;
+  double settled_kw = 0, now_kw = 0;
+  std::vector<dynamics::GfmUnit> planned;
+};
+
+SettledGroup settledGroup(const milp::BlackStartInput& in, const milp::BlackStartPlan& plan,
+                          const std::vector<std::size_t>& members, double f_nom_hz) {
+  SettledGroup out;
+  out.state.f_hz = in.gfms[members.front()].f_now_hz;
+  const double dw = (out.state.f_hz - f_nom_hz) / f_nom_hz;
+  for (std::size_t g : members) {
+    const auto& G = in.gfms[g];
+    const double dwi = dw - G.shift_now_hz / f_nom_hz;
+    out.state.p_m_kw.push_back(-G.droop_pu * G.s_rated_kva * dwi);
+    out.settled_kw += -(G.damping_pu + G.droop_pu) * G.s_rated_kva * dwi;
+    out.now_kw += G.p_now_kw;
+    out.planned.push_back({G.name, paramsOf(G), 0.0, plan.gfms[g].shift_hz.empty() ? 0.0 : plan.gfms[g].shift_hz[0]});
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string PlanVerdict::describe() const {
@@ -108,21 +133,12 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
       // Settled now at the measured frequency with the shifts applied now.
       std::vector<dynamics::GfmUnit> now;
       for (std::size_t g : members) now.push_back({in.gfms[g].name, paramsOf(in.gfms[g]), 0.0, in.gfms[g].shift_now_hz});
-      dynamics::IslandState st;
-      st.f_hz = in.gfms[members.front()].f_now_hz;
-      const double dw = (st.f_hz - o.f_nom_hz) / o.f_nom_hz;
-      for (std::size_t j = 0; j < members.size(); ++j) {
-        const auto& G = in.gfms[members[j]];
-        const double dwi = dw - G.shift_now_hz / o.f_nom_hz;
-        st.p_m_kw.push_back(-G.droop_pu * G.s_rated_kva * dwi);
-        before_kw += -(G.damping_pu + G.droop_pu) * G.s_rated_kva * dwi;  // its settled output
-        step_kw += verdict.gfms[members[j]].step_kw;
-      }
-      for (std::size_t j = 0; j < members.size(); ++j) {
-        const auto& G = in.gfms[members[j]];
-        units.push_back({G.name, paramsOf(G), 0.0, plan.gfms[members[j]].shift_hz.empty() ? 0.0 : plan.gfms[members[j]].shift_hz[0]});
-        order.push_back(members[j]);
-      }
+      auto settled = settledGroup(in, plan, members, o.f_nom_hz);
+      const auto& st = settled.state;
+      before_kw += settled.settled_kw;
+      for (std::size_t g : members) step_kw += verdict.gfms[g].step_kw;
+      units.insert(units.end(), settled.planned.begin(), settled.planned.end());
+      order.insert(order.end(), members.begin(), members.end());
       if (state.p_m_kw.empty()) {
         state = st;
       } else {
@@ -217,25 +233,14 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
     for (const auto& [key, members] : groups) {
       if (key < 0) continue;
       const int root = apart.find(net.buses[in.gfms[members.front()].bus].block);
-      std::vector<dynamics::GfmUnit> alone;
-      dynamics::IslandState st;
-      st.f_hz = in.gfms[members.front()].f_now_hz;
-      double settled_kw = 0, now_kw = 0;
-      for (std::size_t g : members) {
-        const auto& G = in.gfms[g];
-        const double dwi = (st.f_hz - o.f_nom_hz) / o.f_nom_hz - G.shift_now_hz / o.f_nom_hz;
-        st.p_m_kw.push_back(-G.droop_pu * G.s_rated_kva * dwi);
-        settled_kw += -(G.damping_pu + G.droop_pu) * G.s_rated_kva * dwi;
-        now_kw += G.p_now_kw;
-        alone.push_back({G.name, paramsOf(G), 0.0, plan.gfms[g].shift_hz.empty() ? 0.0 : plan.gfms[g].shift_hz[0]});
-      }
-      const double step_alone = load_kw[root] - now_kw;
+      const auto alone = settledGroup(in, plan, members, o.f_nom_hz);
+      const double step_alone = load_kw[root] - alone.now_kw;
       for (std::size_t g : members) verdict.gfms[g].step_before_merge_kw = step_alone;
       const double e_alone = statedMismatchKw(lim.mismatch, {houses_sq_kw2[root], gei_houses[root]});
       std::vector<double> alone_ends{step_alone - e_alone};
       if (e_alone > 0.0) alone_ends.push_back(step_alone + e_alone);
       for (double end_kw : alone_ends)
-        judge(dynamics::simulateIsland(alone, st, {{0.0, settled_kw + end_kw}}, o), members, false);
+        judge(dynamics::simulateIsland(alone.planned, alone.state, {{0.0, alone.settled_kw + end_kw}}, o), members, false);
     }
   }
   for (const auto& v : verdict.gfms)

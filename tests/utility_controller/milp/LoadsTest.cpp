@@ -27,6 +27,15 @@ SmallFeeder loadFeeder() {
   return f;
 }
 
+// loadFeeder with S1 closed and B1 energized in G's island.
+SmallFeeder loadFeederWithB1Live() {
+  auto f = loadFeeder();
+  f.in.network.blocks[1].energized_now = true;
+  f.in.network.blocks[1].island_now = 0;
+  f.in.network.switches[0].closed_now = true;
+  return f;
+}
+
 TEST(milp_gei, DispatchNeverLeavesItsRange) {
   auto f = loadFeeder();
   // Varying, single-phase and negative (exporting) ranges.
@@ -127,10 +136,7 @@ TEST(milp_shed, KeepsAStepFeasible) {
 }
 
 TEST(milp_fallback, KeepsStateAndLowerBounds) {
-  auto f = loadFeeder();
-  f.in.network.blocks[1].energized_now = true;
-  f.in.network.blocks[1].island_now = 0;
-  f.in.network.switches[0].closed_now = true;
+  auto f = loadFeederWithB1Live();
   f.geiHouse("h1", 1, 1.5, 3.0);
   f.geiHouse("h2", 3, 1.5, 3.0);
   auto& p = f.passiveHouse("p1", 2, 2.0);
@@ -154,10 +160,7 @@ TEST(milp_fallback, KeepsStateAndLowerBounds) {
 // A fallback holds each GEI house where the previous plan had it in the interval just
 // ended, not where that plan meant to take it (with switching the fallback does not do).
 TEST(milp_fallback, HoldsTheDispatchOfTheIntervalJustEnded) {
-  auto f = loadFeeder();
-  f.in.network.blocks[1].energized_now = true;
-  f.in.network.blocks[1].island_now = 0;
-  f.in.network.switches[0].closed_now = true;
+  auto f = loadFeederWithB1Live();
   f.geiHouse("h1", 1, 0.5, 3.0);
   BlackStartPlan previous;
   previous.n = 6;
@@ -173,10 +176,7 @@ TEST(milp_fallback, HoldsTheDispatchOfTheIntervalJustEnded) {
 // island's load change (a house whose range moved under its held dispatch), within what
 // the sun gives: the GFM's output stays where it is.
 TEST(milp_fallback, PvsHoldTheirSetpointAndTakeUpTheLoadChange) {
-  auto f = loadFeeder();
-  f.in.network.blocks[1].energized_now = true;
-  f.in.network.blocks[1].island_now = 0;
-  f.in.network.switches[0].closed_now = true;
+  auto f = loadFeederWithB1Live();
   f.geiHouse("h1", 1, 0.5, 3.0);  // upper 3.0: a held 4.0 kW comes down by 1 kW
   f.pv("PV1", 2, 5.0);
   BlackStartPlan previous;
@@ -198,10 +198,7 @@ TEST(milp_fallback, PvsHoldTheirSetpointAndTakeUpTheLoadChange) {
 }
 
 TEST(milp_fallback, InfeasibleSolveYieldsFallback) {
-  auto f = loadFeeder();
-  f.in.network.blocks[1].energized_now = true;
-  f.in.network.blocks[1].island_now = 0;
-  f.in.network.switches[0].closed_now = true;
+  auto f = loadFeederWithB1Live();
   f.geiHouse("h1", 1, 0.0, 3.0);
   // A 15 kW house exporting at least 15 kW into a block that cannot absorb it
   // (the GFM cannot charge that fast): infeasible, no slack covers exports.
