@@ -63,6 +63,7 @@ void HouseLoop::onClocks(const std::vector<gei::msg::SimClock>& clocks) {
 }
 
 void HouseLoop::onStatus(std::vector<gei::msg::MeterStatus> samples) {
+  if (!first_status_at_ && !samples.empty()) first_status_at_ = steady_clock::now();
   for (auto& m : samples) status_by_step_[m.step()] = std::move(m);
   tryOperate();
 }
@@ -96,7 +97,10 @@ void HouseLoop::onTimer(duration<double> since_start, bool grid_sim_gone) {
 }
 
 void HouseLoop::onClock(const gei::msg::SimClock& clock) {
-  if (!clock_seen_) adoptCheckpoint(clock.run_id());
+  if (!clock_seen_) {
+    first_clock_at_ = steady_clock::now();
+    adoptCheckpoint(clock.run_id());
+  }
   clock_seen_ = true;
   if (clock.phase() == 0) {
     log_.info("run finished at step {}", clock.step());
@@ -186,6 +190,16 @@ void HouseLoop::tryOperate() {
   m.q_kvar(meter.q_kvar);
   // As in phase 2: the reading stands for the StepDone, sent (first) only with a note.
   if (!note.empty()) out_.done(k, 4, true, note);
+  if (resumed_) {
+    resumed_ = false;
+    const auto since_start = [&](std::optional<steady_clock::time_point> t) {
+      return t ? duration<double>(*t - started_).count() : -1.0;
+    };
+    log_.info("step {}: first operation after resuming, {:.2f} s after the start (first clock at {:.2f} s, "
+              "first status at {:.2f} s, dispatch {})",
+              k, duration<double>(steady_clock::now() - started_).count(), since_start(first_clock_at_),
+              since_start(first_status_at_), dp != dispatch_by_step_.end() ? "received" : "not received");
+  }
   if (!out_.reading(m)) {
     log_.error("step {}: MeterReading rejected by the middleware", k);
     out_.done(k, 4, false, "MeterReading rejected by the middleware");
@@ -209,6 +223,7 @@ void HouseLoop::adoptCheckpoint(std::uint64_t run_id) {
         last_checkpoint_ = checkpointText(operated_);
         keepLogRows(log_rows_);
         log_.info("resumed from {} after step {}", state_path_, operated_);
+        resumed_ = true;
         return;
       } catch (const InputError& e) {
         log_.error("{}; starting as a new house", e.what());

@@ -123,6 +123,11 @@ class HouseLoop {
   // The step whose operation (phase 4) is pending, or -1, and since when.
   int pending_step_ = -1;
   std::chrono::steady_clock::time_point pending_since_{};
+  // A resumed house logs, at its first operation, when its first clock and status came
+  // (after its start): what a restart waited for, when one misses a deadline.
+  const std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+  std::optional<std::chrono::steady_clock::time_point> first_clock_at_, first_status_at_;
+  bool resumed_ = false;
   std::optional<int> result_;
 };
 

@@ -118,6 +118,7 @@ def test_restart_in_operation():
     sc = variant(PACED, "operation")
     clean = run(sc, 155)
     r = run(sc, 156, "--kill", f"house_{HOUSE}", "--kill-at-step", "2", "--kill-phase", "operation", "--restart-after", "0.5")
+    print((r / f"logs/house_{HOUSE}.log").read_text())  # what the resumed house waited for, if a check fails
     check(len(restarts(r)) == 1 and "checkpoint after step 1" in restarts(r)[0]["said"], f"restart record: {restarts(r)}")
     check(private_log(r) == private_log(clean), "its private log equals the fault-free run's")
     check_rows_unique(r)
@@ -149,7 +150,8 @@ def test_checkpoint_of_another_run():
     """Checkpoints left in the folder by an earlier run are not taken up by a new one."""
     sc = variant(PACED, "another")
     first = run(sc, 158)
-    again = pathlib.Path(str(first) + "_again")
+    again = scratch("gei_run_again_")
+    again.rmdir()
     shutil.copytree(first, again)
     for f in list(again.glob("*.csv")) + [again / "summary.json"]:
         f.unlink()
