@@ -113,6 +113,11 @@ struct Gfm {
   // The verifier's cut (PlanVerifier): the first interval's frequency excursions (nadir,
   // band room, RoCoF) are planned within this fraction of what the limits allow.
   double first_step_scale = 1.0;
+  // The verifier's cut for an island the stated mismatch alone would take out of the band
+  // (a loaded island near its limit): the first interval's band rows hold for the whole
+  // mismatch, without the exemption that always lets a zero step through, so the plan must
+  // move the frequency away from the band edge (a shift, or less load).
+  bool first_band_full_mismatch = false;
   // The stated bound on how far the realized output may be from the planned one in any
   // interval (kW, >= 0): the response and QSS rows hold for every load step within it
   // (the MPC states it from the loads it cannot see exactly, MpcPolicy.cpp).

@@ -1008,7 +1008,12 @@ class Builder {
             lo = std::max(lo, scale * (G.f_now_hz >= G.f_min_hz ? G.f_min_hz - G.f_now_hz : -out));
             hi = std::min(hi, scale * (G.f_now_hz <= G.f_max_hz ? G.f_max_hz - G.f_now_hz : out));
           }
-          const auto [rlo, rhi] = robust(lo, hi, pts[j].per_kw, G);
+          auto [rlo, rhi] = robust(lo, hi, pts[j].per_kw, G);
+          if (band && k == 0 && G.first_band_full_mismatch) {
+            const double room = std::abs(pts[j].per_kw) * G.step_mismatch_kw;
+            if (G.f_now_hz >= G.f_min_hz) rlo = std::max(rlo, scale * (G.f_min_hz - G.f_now_hz) + room);
+            if (G.f_now_hz <= G.f_max_hz) rhi = std::min(rhi, scale * (G.f_max_hz - G.f_now_hz) - room);
+          }
           row(tag("nad_response", who, k), rlo, rhi, dev);
           if (band && k > 0) {
             dev.add(ix().gfm[g].f_hz[k - 1], 1.0);

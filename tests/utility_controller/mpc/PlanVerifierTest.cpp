@@ -239,5 +239,36 @@ TEST(mpc_verifier, AnIslandFailingAloneIsRepairedBySynchronizingFirst) {
   EXPECT_FALSE(step.result.plan.switch_closed[0][0] && step.result.plan.switch_closed[static_cast<std::size_t>(e)][0]);
 }
 
+// An island loaded to 80 % sits 0.4 Hz low: its stated mismatch alone (5.5 kW, 0.09 Hz of
+// QSS plus its transient) takes it out of the band even with no step at all, which no
+// narrowing of the step can repair. The repair makes the band rows hold for the whole
+// mismatch: the plan raises the frequency by a shift, and passes.
+TEST(mpc_verifier, AnIslandTheMismatchTakesOutOfTheBandIsShiftedUp) {
+  SmallFeeder f(4);
+  const int g = f.block("G", true, 0);
+  const int ng = f.bus("g", g, true);
+  auto& G = f.gfm("BESS1", ng, 30.0);
+  G.damping_pu = 20.0, G.droop_pu = 100.0, G.governor_tau_s = 0.5;
+  G.rocof_max_hz_per_s = 2.0, G.nadir_max_dev_hz = 0.5, G.qss_max_dev_hz = 0.5;
+  G.syn_min_hz = -0.5, G.syn_max_hz = 0.5;
+  G.p_now_kw = 24.0;
+  G.f_now_hz = 60.0 - 60.0 * 24.0 / (30.0 * 120.0);  // its QSS at 24 kW, no shift
+  G.f_min_hz = 59.52, G.f_max_hz = 60.48;            // the MPC's band, tightened as MpcPolicy does
+  G.step_mismatch_kw = 5.5;
+  f.geiHouse("h1", ng, 24.0, 24.0);
+  VerifyLimits lim;  // the scenario's limits: 59.5-60.5 Hz, QSS and nadir 0.5 Hz, RoCoF 2 Hz/s
+  lim.mismatch.base_kw = 5.5;
+  const auto first = milp::planStep(f.in);
+  ASSERT_EQ(first.plan.source, milp::PlanSource::Milp);
+  const auto v = verifyFirstInterval(f.in, first.plan, lim);
+  ASSERT_TRUE(!v.ok && v.gfms[0].worst == "band (low)" && std::abs(v.gfms[0].step_kw) < 0.1)
+      << "the case does not test the repair: " << v.describe();
+  const auto step = planVerified(f.in, nullptr, lim, {}, [](bool, const std::string&) {});
+  ASSERT_EQ(step.result.plan.source, milp::PlanSource::Milp) << step.verdict.describe();
+  EXPECT_TRUE(step.verdict.ok) << step.verdict.describe();
+  EXPECT_GT(step.verdict.gfms[0].shift_step_hz, 0.0);  // raised, not narrowed
+  EXPECT_GE(step.verdict.gfms[0].f_min_hz, 59.5);
+}
+
 }  // namespace
 }  // namespace gei::mpc
