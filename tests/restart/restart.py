@@ -256,6 +256,25 @@ def test_grid_sim_restart_operation():
     grid_sim_restart("operation", (174, 175))
 
 
+def test_two_faults_at_once():
+    """grid_sim and a house killed in the same step (grid_sim once step 2's range clock is out,
+    the house before its range), the utility in the next: all back, the fault-free files."""
+    sc = variant(PACED, "two_faults")
+    clean = run(sc, 176)
+    r = run(sc, 177, "--kill", "grid_sim", "--kill-at-step", "2", "--kill-phase", "ranges", "--restart-after", "1",
+            "--kill", f"house_{HOUSE}", "--kill-at-step", "2", "--restart-after", "0.5",
+            "--kill", "utility", "--kill-at-step", "3", "--restart-after", "1")
+    print((r / f"logs/house_{HOUSE}.log").read_text())
+    who = sorted(x["who"] for x in restarts(r))
+    check(who == ["grid_sim", f"house_{HOUSE}", "utility"], f"three restarts recorded: {restarts(r)}")
+    check(summary(r)["absent_houses"] == [], f"no house absent: {summary(r)['absent_houses']}")
+    check_rows_unique(r)
+    for h in (38, 50, 59, 90, 99):
+        check(private_log(r, h) == private_log(clean, h), f"house {h} lived every step once: its private log as without the crash")
+    files = same_apart_from_restarts(clean, r)
+    print(f"PASS two faults at once, a third after ({len(files)} CSV files and summary.json as without the crashes)")
+
+
 def test_bad_options():
     """Fault options with bad values are refused with exit 2 and a message naming them."""
     cases = [(["--kill", "bogus", "--kill-at-step", "1"], "--kill expects house_<id>, utility, grid_sim or discovery"),
