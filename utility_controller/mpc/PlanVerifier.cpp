@@ -275,9 +275,11 @@ VerifiedStep planVerified(milp::BlackStartInput in, const milp::BlackStartPlan* 
       for (std::size_t g = 0; g < out.verdict.gfms.size(); ++g) {
         const auto& v = out.verdict.gfms[g];
         if (v.ratio <= 1.0) continue;
-        // Out of the band: first the band rows for the whole mismatch (a smaller step
-        // cannot help an island whose mismatch alone crosses the band), then narrowing.
-        if ((v.worst == "band (low)" || v.worst == "band (high)") && !in.gfms[g].first_band_full_mismatch)
+        // Out of the band with a step no larger than the mismatch: first the band rows for
+        // the whole mismatch (a smaller step cannot help an island whose mismatch alone
+        // crosses the band), then narrowing.
+        const bool band = v.worst == "band (low)" || v.worst == "band (high)";
+        if (band && std::abs(v.step_kw) <= v.mismatch_kw && !in.gfms[g].first_band_full_mismatch)
           in.gfms[g].first_band_full_mismatch = true;
         else
           in.gfms[g].first_step_scale = std::max(0.02, in.gfms[g].first_step_scale * std::min(0.9, 0.98 / v.ratio));
