@@ -235,8 +235,11 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
       const int root = apart.find(net.buses[in.gfms[members.front()].bus].block);
       const auto alone = settledGroup(in, plan, members, o.f_nom_hz);
       const double step_alone = load_kw[root] - alone.now_kw;
-      for (std::size_t g : members) verdict.gfms[g].step_before_merge_kw = step_alone;
       const double e_alone = statedMismatchKw(lim.mismatch, {houses_sq_kw2[root], gei_houses[root]});
+      for (std::size_t g : members) {
+        verdict.gfms[g].step_before_merge_kw = step_alone;
+        verdict.gfms[g].mismatch_before_merge_kw = e_alone;
+      }
       std::vector<double> alone_ends{step_alone - e_alone};
       if (e_alone > 0.0) alone_ends.push_back(step_alone + e_alone);
       for (double end_kw : alone_ends)
@@ -247,6 +250,45 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
     if (v.ratio > 1.0) verdict.ok = false;
   return verdict;
 }
+
+namespace {
+
+// The cut for a failed check, into `in`, in this order:
+// - an island failing alone before its synchronizing close: no pickup by ESW while it
+//   synchronizes (the MILP cannot see that side's load alone; skipped when its step alone
+//   is no larger than its stated mismatch: the pickup is not what fails), then no
+//   synchronizing close in interval 1 (each island planned as itself);
+// - out of the band with a step no larger than its stated mismatch: a smaller step cannot
+//   help (the mismatch of the loads already served is there at zero step), so that GFM's
+//   band rows hold for the whole mismatch and the MILP must move the frequency away from
+//   the edge (Gfm::first_band_full_mismatch). Not for an island alone before its merge:
+//   the MILP's rows see its output after the merge, which the merge may lower;
+// - else a smaller room for the failing GFMs' first step (Gfm::first_step_scale).
+void addRepairCut(const PlanVerdict& verdict, milp::BlackStartInput& in) {
+  bool before_merge = false, pickup_alone = false;
+  for (const auto& v : verdict.gfms) {
+    if (v.ratio <= 1.0 || v.worst.find("before the merge") == std::string::npos) continue;
+    before_merge = true;
+    pickup_alone |= std::abs(v.step_before_merge_kw) > v.mismatch_before_merge_kw;
+  }
+  if (pickup_alone && !in.options.sync_before_pickup_first) {
+    in.options.sync_before_pickup_first = true;
+  } else if (before_merge && !in.options.no_sync_first) {
+    in.options.no_sync_first = true;
+  } else {
+    for (std::size_t g = 0; g < verdict.gfms.size(); ++g) {
+      const auto& v = verdict.gfms[g];
+      if (v.ratio <= 1.0) continue;
+      const bool band = v.worst == "band (low)" || v.worst == "band (high)";
+      if (band && std::abs(v.step_kw) <= v.mismatch_kw && !in.gfms[g].first_band_full_mismatch)
+        in.gfms[g].first_band_full_mismatch = true;
+      else
+        in.gfms[g].first_step_scale = std::max(0.02, in.gfms[g].first_step_scale * std::min(0.9, 0.98 / v.ratio));
+    }
+  }
+}
+
+}  // namespace
 
 VerifiedStep planVerified(milp::BlackStartInput in, const milp::BlackStartPlan* previous, const VerifyLimits& lim,
                           const RepairOptions& options,
@@ -260,31 +302,7 @@ VerifiedStep planVerified(milp::BlackStartInput in, const milp::BlackStartPlan* 
   while (!out.verdict.ok && out.result.plan.source == milp::PlanSource::Milp) {
     const double left = options.time_limit_s - elapsed();
     if (out.repairs >= options.max_repairs || left < options.min_repair_s) break;
-    // An island that fails alone before its synchronizing close: first, no pickup by ESW
-    // while it synchronizes (the MILP cannot see that side's load alone); then no
-    // synchronizing close in interval 1 (each island planned as itself); then, as any
-    // failure, a smaller room for the failing GFMs' first step.
-    bool before_merge = false;
-    for (const auto& v : out.verdict.gfms)
-      before_merge |= v.ratio > 1.0 && v.worst.find("before the merge") != std::string::npos;
-    if (before_merge && !in.options.sync_before_pickup_first) {
-      in.options.sync_before_pickup_first = true;
-    } else if (before_merge && !in.options.no_sync_first) {
-      in.options.no_sync_first = true;
-    } else {
-      for (std::size_t g = 0; g < out.verdict.gfms.size(); ++g) {
-        const auto& v = out.verdict.gfms[g];
-        if (v.ratio <= 1.0) continue;
-        // Out of the band with a step no larger than the mismatch: first the band rows for
-        // the whole mismatch (a smaller step cannot help an island whose mismatch alone
-        // crosses the band), then narrowing.
-        const bool band = v.worst == "band (low)" || v.worst == "band (high)";
-        if (band && std::abs(v.step_kw) <= v.mismatch_kw && !in.gfms[g].first_band_full_mismatch)
-          in.gfms[g].first_band_full_mismatch = true;
-        else
-          in.gfms[g].first_step_scale = std::max(0.02, in.gfms[g].first_step_scale * std::min(0.9, 0.98 / v.ratio));
-      }
-    }
+    addRepairCut(out.verdict, in);
     ++out.repairs;
     log(true, "repair " + std::to_string(out.repairs) + ": the first interval fails the frequency check (" +
                   out.verdict.describe() + "); solving again");

@@ -39,6 +39,7 @@ struct GfmVerdict {
   double mismatch_kw = 0;  // its share (by droop) of its island's stated mismatch
   // Its island's step alone, before a synchronizing close in interval 1 (NaN: no such close).
   double step_before_merge_kw = std::numeric_limits<double>::quiet_NaN();
+  double mismatch_before_merge_kw = 0;  // that island's stated mismatch
   // The largest ratio of a simulated excursion to what its limit allows (<= 1 passes);
   // `worst` names that limit.
   double ratio = 0;

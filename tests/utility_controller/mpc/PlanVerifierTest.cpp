@@ -270,5 +270,48 @@ TEST(mpc_verifier, AnIslandTheMismatchTakesOutOfTheBandIsShiftedUp) {
   EXPECT_GE(step.verdict.gfms[0].f_min_hz, 59.5);
 }
 
+// An island loaded to 80 % that the plan synchronizes in interval 1, with no pickup on its
+// side: alone until the close, its stated mismatch (1.5 kW on 9 kVA) takes it out of the
+// band at zero step. Forbidding pickups while it synchronizes cannot help, so the repairs
+// are: synchronize later, then (the island now fails as itself) shift it up.
+TEST(mpc_verifier, AnIslandTheMismatchTakesOutOfTheBandAloneSynchronizesLater) {
+  SmallFeeder f(6);
+  const int a = f.block("A", true, 0), b = f.block("B", true, 1), c = f.block("C");
+  const int ga = f.bus("ga", a, true), gb = f.bus("gb", b, true), a1 = f.bus("a1", a), b1 = f.bus("b1", b);
+  const int c1 = f.bus("c1", c);
+  f.line(ga, a1);
+  f.line(gb, b1);
+  f.sw("S", milp::SwitchKind::Ssw, a1, b1);
+  f.sw("E", milp::SwitchKind::Esw, b1, c1);
+  for (int g = 0; g < 2; ++g) {
+    const double kva = g == 0 ? 60.0 : 9.0, load = g == 0 ? 6.0 : 7.2;
+    auto& G = f.gfm(g == 0 ? "BESS1" : "BESS2", g == 0 ? ga : gb, kva);
+    G.damping_pu = 20.0, G.droop_pu = 100.0, G.governor_tau_s = 0.5;
+    G.rocof_max_hz_per_s = 2.0, G.nadir_max_dev_hz = 0.5, G.qss_max_dev_hz = 0.5;
+    G.syn_min_hz = -0.5, G.syn_max_hz = 0.5;
+    G.p_now_kw = load;
+    G.f_now_hz = 60.0 - 60.0 * load / (kva * 120.0);  // BESS2 at 59.6 Hz
+    G.f_min_hz = 59.52, G.f_max_hz = 60.48;
+    G.step_mismatch_kw = 1.5;  // each island its own
+  }
+  f.geiHouse("ha", a1, 6.0, 6.0);
+  f.geiHouse("hb", b1, 7.2, 7.2);
+  VerifyLimits lim;
+  lim.mismatch.base_kw = 1.5;
+  const auto first = milp::planStep(f.in);
+  ASSERT_EQ(first.plan.source, milp::PlanSource::Milp);
+  const auto v = verifyFirstInterval(f.in, first.plan, lim);
+  ASSERT_TRUE(first.plan.switch_closed[0][0] && !v.ok && v.gfms[1].worst == "band (low) before the merge" &&
+              std::abs(v.gfms[1].step_before_merge_kw) < 0.1)
+      << "the case does not test the repair: " << v.describe();
+  EXPECT_NEAR(v.gfms[1].mismatch_before_merge_kw, 1.5, 1e-9);
+  const auto step = planVerified(f.in, nullptr, lim, {}, [](bool, const std::string&) {});
+  ASSERT_EQ(step.result.plan.source, milp::PlanSource::Milp) << step.verdict.describe();
+  EXPECT_TRUE(step.verdict.ok) << step.verdict.describe();
+  EXPECT_EQ(step.repairs, 2);
+  EXPECT_FALSE(step.result.plan.switch_closed[0][0]);
+  EXPECT_GT(step.verdict.gfms[1].shift_step_hz, 0.0);
+}
+
 }  // namespace
 }  // namespace gei::mpc
