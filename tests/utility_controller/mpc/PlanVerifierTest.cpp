@@ -204,11 +204,9 @@ TEST(mpc_verifier, AnIslandIsCheckedAloneUntilItsSynchronizingClose) {
   EXPECT_TRUE(verifyFirstInterval(f.in, p, lim).ok) << verifyFirstInterval(f.in, p, lim).describe();
 }
 
-// The repair for an island that fails alone before its synchronizing close: the MILP
-// merges A and B and picks C up from B's side in interval 1; B alone (9 kVA) cannot take
-// C's load before the close. The repaired plan does not pick up C from B while they
-// synchronize, and passes.
-TEST(mpc_verifier, AnIslandFailingAloneIsRepairedBySynchronizingFirst) {
+// Two live islands, A (BESS1, 60 kVA) and B (BESS2, 9 kVA), joined by the SSW S; a dead
+// block C that the ESW E energizes from B's side. Switch indices: S 0, E 1.
+SmallFeeder twoIslandsAndADeadBlock() {
   SmallFeeder f(6);
   const int a = f.block("A", true, 0), b = f.block("B", true, 1), c = f.block("C");
   const int ga = f.bus("ga", a, true), gb = f.bus("gb", b, true), a1 = f.bus("a1", a), b1 = f.bus("b1", b);
@@ -216,12 +214,22 @@ TEST(mpc_verifier, AnIslandFailingAloneIsRepairedBySynchronizingFirst) {
   f.line(ga, a1);
   f.line(gb, b1);
   f.sw("S", milp::SwitchKind::Ssw, a1, b1);
-  const int e = f.sw("E", milp::SwitchKind::Esw, b1, c1);
+  f.sw("E", milp::SwitchKind::Esw, b1, c1);
   for (int g = 0; g < 2; ++g) {
     auto& G = f.gfm(g == 0 ? "BESS1" : "BESS2", g == 0 ? ga : gb, g == 0 ? 60.0 : 9.0);
     G.damping_pu = 20.0, G.droop_pu = 100.0, G.governor_tau_s = 0.5;
     G.rocof_max_hz_per_s = 2.0;
   }
+  return f;
+}
+
+// The repair for an island that fails alone before its synchronizing close: the MILP
+// merges A and B and picks C up from B's side in interval 1; B alone (9 kVA) cannot take
+// C's load before the close. The repaired plan does not pick up C from B while they
+// synchronize, and passes.
+TEST(mpc_verifier, AnIslandFailingAloneIsRepairedBySynchronizingFirst) {
+  auto f = twoIslandsAndADeadBlock();
+  const int a1 = 2, c1 = 4, e = 1;
   f.geiHouse("ha", a1, 0.0, 12.0);
   f.geiHouse("hc", c1, 3.0, 6.0);
   auto lim = wide();
@@ -275,19 +283,12 @@ TEST(mpc_verifier, AnIslandTheMismatchTakesOutOfTheBandIsShiftedUp) {
 // band at zero step. Forbidding pickups while it synchronizes cannot help, so the repairs
 // are: synchronize later, then (the island now fails as itself) shift it up.
 TEST(mpc_verifier, AnIslandTheMismatchTakesOutOfTheBandAloneSynchronizesLater) {
-  SmallFeeder f(6);
-  const int a = f.block("A", true, 0), b = f.block("B", true, 1), c = f.block("C");
-  const int ga = f.bus("ga", a, true), gb = f.bus("gb", b, true), a1 = f.bus("a1", a), b1 = f.bus("b1", b);
-  const int c1 = f.bus("c1", c);
-  f.line(ga, a1);
-  f.line(gb, b1);
-  f.sw("S", milp::SwitchKind::Ssw, a1, b1);
-  f.sw("E", milp::SwitchKind::Esw, b1, c1);
+  auto f = twoIslandsAndADeadBlock();
+  const int a1 = 2, b1 = 3;
   for (int g = 0; g < 2; ++g) {
     const double kva = g == 0 ? 60.0 : 9.0, load = g == 0 ? 6.0 : 7.2;
-    auto& G = f.gfm(g == 0 ? "BESS1" : "BESS2", g == 0 ? ga : gb, kva);
-    G.damping_pu = 20.0, G.droop_pu = 100.0, G.governor_tau_s = 0.5;
-    G.rocof_max_hz_per_s = 2.0, G.nadir_max_dev_hz = 0.5, G.qss_max_dev_hz = 0.5;
+    auto& G = f.in.gfms[static_cast<std::size_t>(g)];
+    G.nadir_max_dev_hz = 0.5, G.qss_max_dev_hz = 0.5;
     G.syn_min_hz = -0.5, G.syn_max_hz = 0.5;
     G.p_now_kw = load;
     G.f_now_hz = 60.0 - 60.0 * load / (kva * 120.0);  // BESS2 at 59.6 Hz
