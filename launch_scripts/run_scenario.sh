@@ -13,8 +13,9 @@
 #   --kill-house ID --kill-after S   fault injection: kill that agent S seconds after start
 #   --kill WHO --kill-at-step K [--kill-phase P] [--restart-after S]   (repeatable)
 #                             kill -9 at step K (0-based) of WHO: house_ID before its range
-#                             (P = ranges, the default) or its operation (P = operation), or
-#                             the utility before its plan (P = plan), grid_sim once the
+#                             (P = ranges, the default) or its operation (P = operation), the
+#                             utility before its plan (P = plan, the default) or on the clock
+#                             of P = ranges or operation, grid_sim once the
 #                             clock of phase P (ranges, plan, operation) is out, or the
 #                             Discovery Server (`discovery`) when step K begins; restarted
 #                             S seconds later (with --resume) when --restart-after is given
@@ -91,7 +92,8 @@ for who in "${!kill_step[@]}"; do
       bad "--kill-phase for grid_sim expects ranges, plan or operation, got '${kill_phase[$who]}'"
   elif [[ "$who" == utility ]]; then
     kill_phase[$who]="${kill_phase[$who]:-plan}"
-    [[ "${kill_phase[$who]}" == plan ]] || bad "--kill-phase for the utility expects plan, got '${kill_phase[$who]}'"
+    [[ "${kill_phase[$who]}" =~ ^(ranges|plan|operation)$ ]] ||
+      bad "--kill-phase for the utility expects ranges, plan or operation, got '${kill_phase[$who]}'"
   else
     kill_phase[$who]="${kill_phase[$who]:-ranges}"
     [[ "${kill_phase[$who]}" == ranges || "${kill_phase[$who]}" == operation ]] ||

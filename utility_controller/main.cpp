@@ -36,7 +36,9 @@ int main(int argc, char** argv) {
   run->add_flag("--snapshots", write_snapshots, "write each step's MILP input to OUT/snapshots/ (for `plan`)");
   gei::controller::ControllerFaults faults;
   std::string crash_at;
-  run->add_option("--crash-at", crash_at, "K:plan: kill -9 itself at step K before planning (fault injection)");
+  run->add_option("--crash-at", crash_at,
+                  "K:plan, K:ranges or K:operation: kill -9 itself at step K before planning, or on that phase's "
+                  "clock (fault injection)");
   bool resume = false;  // a restart goes on from OUT/utility.state whenever it is there
   run->add_flag("--resume", resume, "a restart: go on from OUT/utility.state (also without this flag when the file is "
                                     "there), joining once the dead process's 10 s DDS lease has run out");
@@ -44,7 +46,11 @@ int main(int argc, char** argv) {
   gei::milp::addPlanCommand(app, plan_exit_code);
   try {
     app.parse(argc, argv);
-    if (!crash_at.empty()) faults.crash_step = gei::runtime::parseCrashAt(crash_at, {{"plan", 3}}).step;
+    if (!crash_at.empty()) {
+      const auto c = gei::runtime::parseCrashAt(crash_at, {{"ranges", 2}, {"plan", 3}, {"operation", 4}});
+      faults.crash_step = c.step;
+      faults.crash_phase = c.phase;
+    }
     faults.resume = resume;
   } catch (const CLI::ParseError& e) {
     return gei::commandLineExitCode(app, e);

@@ -175,8 +175,11 @@
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <!-- 85 writes in one burst: sent by Fast DDS's thread, not inside write() -->
-        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
+        <!-- Synchronous: each dispatch has left the utility before its StepDone does, so a
+             utility killed once grid_sim took its plan has sent every house its dispatch
+             (asynchronous, a kill then lost them: the houses went without). One topic per
+             house, so a write is two datagrams (the house and the recorder). -->
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>

@@ -172,6 +172,7 @@ void HouseLoop::tryOperate() {
   if (energized && dp == dispatch_by_step_.end() && !waited_out) return;
   std::string note;
   const std::vector<double>* dispatch = nullptr;
+  std::vector<double> carried;
   if (energized && dp != dispatch_by_step_.end() && dp->second.served()) {
     const auto why = checkDispatch(dp->second.p_ref_kw(), s_.horizon);
     if (why.empty()) {
@@ -180,6 +181,19 @@ void HouseLoop::tryOperate() {
       note = "dispatch rejected: " + why;
       log_.warn("step {}: {}", k, note);
     }
+  } else if (energized && dp == dispatch_by_step_.end() && held_step_ >= 0 && k - held_step_ < s_.horizon &&
+             static_cast<int>(held_kw_.size()) == s_.horizon) {
+    // Served without a dispatch: the last one's plan for this step on (its last interval
+    // repeated at the end), which the house checks against this step's range as any.
+    for (int j = 0; j < s_.horizon; ++j)
+      carried.push_back(held_kw_[static_cast<std::size_t>(std::min(j + k - held_step_, s_.horizon - 1))]);
+    dispatch = &carried;
+    note = "no dispatch for step " + std::to_string(k) + ": following step " + std::to_string(held_step_) + "'s";
+    log_.warn("step {}: {}", k, note);
+  }
+  if (dispatch != nullptr && dispatch != &carried) {
+    held_step_ = k;
+    held_kw_ = *dispatch;
   }
   auto meter = house_.operate(s_.stepTime(k), s_.dt_s, energized, dispatch);
   if (!meter.note.empty()) note += (note.empty() ? "" : "; ") + meter.note;
@@ -220,6 +234,8 @@ void HouseLoop::adoptCheckpoint(std::uint64_t run_id) {
         house_.restoreCheckpoint(*found_);
         operated_ = ranges_done_ = static_cast<int>(found_->integer("agent.step"));
         log_rows_ = static_cast<int>(found_->integer("agent.log_rows"));
+        held_step_ = static_cast<int>(found_->integer("agent.held_step"));
+        held_kw_ = found_->numbers("agent.held_kw");
         last_checkpoint_ = checkpointText(operated_);
         keepLogRows(log_rows_);
         log_.info("resumed from {} after step {}", state_path_, operated_);
@@ -260,6 +276,8 @@ io::CheckpointWriter HouseLoop::checkpoint(int step) const {
   w.put("agent.run_id", std::to_string(run_id_));
   w.put("agent.step", step);
   w.put("agent.log_rows", log_rows_);
+  w.put("agent.held_step", held_step_);
+  w.put("agent.held_kw", held_kw_);
   return w;
 }
 

@@ -118,6 +118,10 @@ class HouseLoop {
   std::optional<std::chrono::duration<double>> gone_since_;  // since when grid_sim's clock writer is lost
   std::map<int, gei::msg::MeterStatus> status_by_step_;
   std::map<int, gei::msg::DispatchSignal> dispatch_by_step_;
+  // The last served dispatch it followed, and its step: a served step whose own dispatch
+  // does not come (the utility died before sending it) follows this one's later intervals.
+  int held_step_ = -1;
+  std::vector<double> held_kw_;
   int ranges_done_ = -1, operated_ = -1;
   bool clock_seen_ = false;
   // The step whose operation (phase 4) is pending, or -1, and since when.

@@ -2,7 +2,7 @@
 """A house that crashes and comes back (issue: any process can crash and come back).
 
 Usage: restart.py TEST. Each test runs the five-house scenario for 6 steps, paced so that
-a kill lands in a known step, over real DDS on its own domain ids (150-179).
+a kill lands in a known step, over real DDS on its own domain ids (148-179).
 """
 import json
 import pathlib
@@ -180,15 +180,19 @@ def test_restart_failed():
     print(f"PASS restart failed (absences {a})")
 
 
-def utility_restart(controller, domains):
-    sc = variant(PACED, f"utility_{controller}")
+def utility_restart(controller, domains, phase="plan"):
+    """Killed at step 2 in `phase`: before planning it or on the ranges clock it resumes
+    after step 1; on the operation clock, after step 2 (it had planned it)."""
+    sc = variant(PACED, f"utility_{controller}_{phase}")
     clean = run(sc, domains[0], "--controller", controller)
-    r = run(sc, domains[1], "--controller", controller, "--kill", "utility", "--kill-at-step", "2", "--restart-after", "1")
+    r = run(sc, domains[1], "--controller", controller, "--kill", "utility", "--kill-at-step", "2",
+            "--kill-phase", phase, "--restart-after", "1")
+    after = 2 if phase == "operation" else 1
     rs = restarts(r)
-    check(len(rs) == 1 and rs[0]["who"] == "utility" and "checkpoint after step 1" in rs[0]["said"],
-          f"one restart of the utility, from its checkpoint after step 1: {rs}")
+    check(len(rs) == 1 and rs[0]["who"] == "utility" and f"checkpoint after step {after}" in rs[0]["said"],
+          f"one restart of the utility, from its checkpoint after step {after}: {rs}")
     log = (r / "logs/utility.log").read_text()
-    check("resumed from" in log and "after step 1" in log, "the utility's log says it resumed")
+    check("resumed from" in log and f"after step {after}" in log, "the utility's log says it resumed")
     check_rows_unique(r)
     plans = sorted(int(p["step"]) for p in rows(r, "ControlPlan.csv"))
     check(len(set(plans)) == 6, f"a plan for every step: {plans}")
@@ -206,6 +210,18 @@ def test_utility_restart_mpc():
     """The same with the MPC: its previous plan comes back from the checkpoint, so do its plans."""
     files = utility_restart("mpc", (164, 165))
     print(f"PASS utility restart, mpc ({len(files)} CSV files as without the crash)")
+
+
+def test_utility_restart_ranges():
+    """The utility killed on step 2's ranges clock (greedy): the fault-free run's files."""
+    files = utility_restart("greedy", (178, 179), "ranges")
+    print(f"PASS utility restart in ranges ({len(files)} CSV files as without the crash)")
+
+
+def test_utility_restart_operation():
+    """The utility killed on step 2's operation clock, its plan sent (MPC): the fault-free files."""
+    files = utility_restart("mpc", (148, 149), "operation")
+    print(f"PASS utility restart in operation ({len(files)} CSV files as without the crash)")
 
 
 def test_discovery_restart():
@@ -282,6 +298,7 @@ def test_bad_options():
              (["--kill", "discovery", "--kill-at-step", "1", "--secure"], "--kill discovery needs the Discovery Server"),
              (["--kill", "house_59"], "--kill-at-step"),
              (["--kill", "house_59", "--kill-at-step", "1", "--kill-phase", "plan"], "--kill-phase for a house expects"),
+             (["--kill", "utility", "--kill-at-step", "1", "--kill-phase", "x"], "--kill-phase for the utility expects"),
              (["--restart-after", "3"], "--restart-after goes with --kill"),
              (["--absent-house", "59", "--absent-steps", "3"], "--absent-steps K-M")]
     for extra, words in cases:

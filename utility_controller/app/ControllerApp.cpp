@@ -81,6 +81,13 @@ ControllerApp::ControllerApp(const runtime::NodeOptions& options, scenario::Scen
       policy_(std::move(policy)), pv_forecast_(std::move(pv_forecast)), log_(std::move(log)),
       policy_state_(std::move(policy_state)), faults_(faults) {}
 
+void ControllerApp::crash(int step, const char* when) const {
+  log_->warn("step {}: --crash-at: killing itself {}", step, when);
+  log_->flush();
+  std::raise(SIGKILL);
+  std::abort();
+}
+
 int ControllerApp::run(const std::atomic<bool>& stop) {
   const std::string me = "utility";
   if (faults_.resume) {
@@ -159,7 +166,11 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       }
       ranges_by_step[r.step()][r.house_id()] = {r.lower_kw(), r.upper_kw(), r.fallback()};
     }
-    for (auto& c : clock_in.takeAll()) clock = c;
+    for (auto& c : clock_in.takeAll()) {
+      if (c.step() == faults_.crash_step && c.phase() == faults_.crash_phase && faults_.crash_phase != 3)
+        crash(c.step(), c.phase() == 2 ? "on the ranges clock" : "on the operation clock");
+      clock = c;
+    }
     if (!clock) {
       if (steady_clock::now() - started > duration<double>(scenario_.runtime.startup_deadline_s * 2)) {
         log_->error("no SimClock from grid_sim; giving up");
@@ -213,11 +224,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       last_sent = steady_clock::now();
     }
     if (clock->phase() != 3 || planned >= k) continue;
-    if (k == faults_.crash_step) {
-      log_->warn("step {}: --crash-at: killing itself before planning", k);
-      log_->flush();
-      std::raise(SIGKILL);
-    }
+    if (k == faults_.crash_step && faults_.crash_phase == 3) crash(k, "before planning");
     if (!planning_started) {
       planning_started = true;
       phase3_since = steady_clock::now();

@@ -30,9 +30,11 @@ struct PolicyState {
   std::function<void(const io::CheckpointReader&)> restore = [](const io::CheckpointReader&) {};
 };
 
-// kill -9 of itself at step crash_step before planning (fault injection; -1: never).
+// kill -9 of itself at step crash_step (fault injection; -1: never): on that step's clock
+// of crash_phase, 2 (ranges) or 4 (operation), or before planning it (3).
 struct ControllerFaults {
   int crash_step = -1;
+  int crash_phase = 3;
   // A restart (--resume): join once the dead process's participant lease has run out.
   bool resume = false;
 };
@@ -45,6 +47,8 @@ class ControllerApp {
   int run(const std::atomic<bool>& stop);
 
  private:
+  [[noreturn]] void crash(int step, const char* when) const;
+
   runtime::NodeOptions options_;
   scenario::Scenario scenario_;
   std::string policy_name_;

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 #include <spdlog/sinks/null_sink.h>
 
+#include <chrono>
 #include <filesystem>
+#include <thread>
 
 #include "common/scenario/ScenarioLoader.h"
 
@@ -197,6 +199,38 @@ TEST_F(agent_HouseLoop, CountedAbsentAfterSayingBackThreeTimesAsksToJoinAgain) {
   liveStep(taken_back, 3, 1.0);
   taken_back.onClocks({absentClock(4)});
   EXPECT_FALSE(taken_back.wantsRejoin()) << "a house heard again in between counts anew";
+}
+
+// Served at step 1 without its dispatch (the utility died before sending it): the house
+// follows step 0's dispatch for step 1 on, says so, and keeps step 0's as the one it holds.
+TEST_F(agent_HouseLoop, AServedStepWithoutItsDispatchFollowsTheLastOne) {
+  s_.runtime.phase_deadline_s = 0.2;  // 0.1 s of waiting for a dispatch
+  CountingHouse house;
+  RecordingOutbox out;
+  HouseLoop loop(s_, kHouse, house, log_, out, "", {});
+  auto d0 = dispatch(0, 0.0);
+  std::vector<double> plan(static_cast<std::size_t>(s_.horizon));
+  for (std::size_t j = 0; j < plan.size(); ++j) plan[j] = 1.0 + static_cast<double>(j);
+  d0.p_ref_kw(plan);
+  loop.onClocks({rangesClock(0)});
+  loop.onDispatch({d0});
+  loop.onStatus({status(0)});
+  loop.onClocks({rangesClock(1)});
+  loop.onStatus({status(1)});
+  EXPECT_EQ(out.readings.size(), 1u) << "step 1 waits for its dispatch";
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  loop.onTimer(std::chrono::seconds(1), false);
+  ASSERT_EQ(out.readings.size(), 2u);
+  EXPECT_DOUBLE_EQ(out.readings[1].p_kw(), 2.0) << "step 0's plan for step 1";
+  ASSERT_FALSE(out.dones.empty());
+  EXPECT_NE(out.dones.back().find("following step 0's"), std::string::npos) << out.dones.back();
+  // Step 2 without a dispatch again: still step 0's plan, two intervals on.
+  loop.onClocks({rangesClock(2)});
+  loop.onStatus({status(2)});
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  loop.onTimer(std::chrono::seconds(2), false);
+  ASSERT_EQ(out.readings.size(), 3u);
+  EXPECT_DOUBLE_EQ(out.readings[2].p_kw(), 3.0);
 }
 
 }  // namespace
