@@ -42,10 +42,13 @@ usage() { sed -n '2,35p' "$0"; }
 scenario="$1"; shift
 out=""; controller=""; domain=$(( ($$ % 80) + 20 )); discovery=server; ds_port=""
 bin="$root/build/bin"; skip_house=""; kill_house=""; kill_after=""; utility_opts=(); secure=0; security_dir=""
-restart_max=0; absent_house=""; absent_steps=""
+absent_house=""; absent_steps=""
+fault_die() { echo "run_scenario.sh: $1" >&2; exit 2; }
 # Kills by process name (--kill is repeatable; the options after it set its step, phase, restart).
-declare -A kill_step=() kill_phase=() kill_restart=(); last_kill=""
+source "$root/launch_scripts/lib/process_faults.sh"
 while [[ $# -gt 0 ]]; do
+  fault_arg "$@"
+  (( fault_used > 0 )) && { shift "$fault_used"; continue; }
   case "$1" in
     --out) out="$2"; shift 2 ;;
     --controller) controller="$2"; shift 2 ;;
@@ -57,16 +60,6 @@ while [[ $# -gt 0 ]]; do
     --kill-house) kill_house="$2"; shift 2 ;;
     --kill-after) kill_after="$2"; shift 2 ;;
     --utility-opt) utility_opts+=("$2"); shift 2 ;;
-    --kill) last_kill="$2"; kill_step[$2]=""; shift 2 ;;
-    --kill-at-step|--kill-phase|--restart-after)
-      [[ -n "$last_kill" ]] || { echo "run_scenario.sh: $1 goes with --kill (after it)" >&2; exit 2; }
-      case "$1" in
-        --kill-at-step) kill_step[$last_kill]="$2" ;;
-        --kill-phase) kill_phase[$last_kill]="$2" ;;
-        --restart-after) kill_restart[$last_kill]="$2" ;;
-      esac
-      shift 2 ;;
-    --restart-failed) if [[ "${2:-}" =~ ^[0-9]+$ ]]; then restart_max="$2"; shift 2; else restart_max=3; shift; fi ;;
     --absent-house) absent_house="$2"; shift 2 ;;
     --absent-steps) absent_steps="$2"; shift 2 ;;
     --secure) secure=1; shift ;;
@@ -79,30 +72,9 @@ done
 [[ -f "$scenario" ]] || { echo "run_scenario.sh: scenario file '$scenario' not found" >&2; exit 2; }
 [[ "$discovery" =~ ^(server|simple|unicast)$ ]] || { echo "run_scenario.sh: --discovery expects server, simple or unicast, got '$discovery'" >&2; exit 2; }
 bad() { echo "run_scenario.sh: $1" >&2; exit 2; }
-for who in "${!kill_step[@]}"; do
-  [[ "$who" =~ ^house_[0-9]+$ || "$who" == utility || "$who" == grid_sim || "$who" == discovery ]] ||
-    bad "--kill expects house_<id>, utility, grid_sim or discovery, got '$who'"
-  [[ "${kill_step[$who]}" =~ ^[0-9]+$ ]] || bad "--kill $who needs --kill-at-step K with K a step number (0-based), got '${kill_step[$who]}'"
-  if [[ "$who" == discovery ]]; then
-    [[ -z "${kill_phase[$who]:-}" ]] || bad "--kill discovery takes no --kill-phase (it is killed when step K begins)"
-    [[ $secure -eq 0 && "$discovery" == server ]] || bad "--kill discovery needs the Discovery Server (not --secure or --discovery simple|unicast)"
-  elif [[ "$who" == grid_sim ]]; then
-    kill_phase[$who]="${kill_phase[$who]:-ranges}"
-    [[ "${kill_phase[$who]}" =~ ^(ranges|plan|operation)$ ]] ||
-      bad "--kill-phase for grid_sim expects ranges, plan or operation, got '${kill_phase[$who]}'"
-  elif [[ "$who" == utility ]]; then
-    kill_phase[$who]="${kill_phase[$who]:-plan}"
-    [[ "${kill_phase[$who]}" =~ ^(ranges|plan|operation)$ ]] ||
-      bad "--kill-phase for the utility expects ranges, plan or operation, got '${kill_phase[$who]}'"
-  else
-    kill_phase[$who]="${kill_phase[$who]:-ranges}"
-    [[ "${kill_phase[$who]}" == ranges || "${kill_phase[$who]}" == operation ]] ||
-      bad "--kill-phase for a house expects ranges or operation, got '${kill_phase[$who]}'"
-  fi
-  r="${kill_restart[$who]:-}"
-  [[ -z "$r" || "$r" =~ ^[0-9]+([.][0-9]+)?$ ]] || bad "--restart-after expects seconds, got '$r'"
-done
-crash_opt() { [[ -n "${kill_step[$1]+x}" ]] && echo "--crash-at ${kill_step[$1]}:${kill_phase[$1]}"; }
+fault_check 1
+[[ -z "${kill_step[discovery]+x}" || ( $secure -eq 0 && "$discovery" == server ) ]] ||
+  bad "--kill discovery needs the Discovery Server (not --secure or --discovery simple|unicast)"
 [[ -z "$absent_house$absent_steps" || ( -n "$absent_house" && "$absent_steps" =~ ^[0-9]+-[0-9]+$ ) ]] ||
   bad "--absent-house ID goes with --absent-steps K-M (0-based steps), got '$absent_house' and '$absent_steps'"
 for exe in grid_sim utility_controller gei_agent; do
@@ -150,10 +122,9 @@ elif [[ "$discovery" == server ]]; then
   sleep 0.5
 fi
 
-declare -A cmd_of=() restarts_of=()
 start() {  # name, command...  (a restart of the same name keeps its participant id)
   local name="$1"; shift
-  cmd_of[$name]="$(printf '%q ' "$@")"
+  cmd_of[$name]="$(printf '%q ' "$name" "$@")"
   if [[ "$discovery" == unicast ]]; then
     export GEI_DDS_PARTICIPANT_ID=${layout_id[$name]} GEI_DDS_PEERS="${layout_peers[$name]}"
     export GEI_DDS_GROUPS="${layout_groups[$name]:-}"
@@ -161,17 +132,6 @@ start() {  # name, command...  (a restart of the same name keeps its participant
   "$@" >> "$out/logs/$name.out" 2>&1 &
   pids+=($!)
   pid_name[$!]="$name"
-}
-drop_pid() { local q keep=(); for q in "${pids[@]}"; do [[ "$q" != "$1" ]] && keep+=("$q"); done; pids=("${keep[@]}"); }
-# Starts a dead house again with --resume (and without its fault injection).
-restart() {  # old pid, why
-  local old="$1" name="${pid_name[$1]}" cmd
-  cmd="$(sed -E 's/--crash-at [^ ]+ //' <<< "${cmd_of[$name]}")"
-  eval "start $name $cmd --resume"
-  drop_pid "$old"
-  restarts_of[$name]=$(( ${restarts_of[$name]:-0} + 1 ))
-  step=$(grep -o "\] step [0-9]*/" "$out/logs/grid_sim.log" 2>/dev/null | tail -1 | grep -o "[0-9]*" | head -1)
-  echo "$(date -u +%H:%M:%S) $name restarted (${restarts_of[$name]}): $2; grid_sim had completed ${step:-0} steps" >> "$out/logs/restarts.log"
 }
 common=(--scenario "$scenario" --domain "$domain" --out "$out")
 start grid_sim "$bin/grid_sim" run "${common[@]}" $(crash_opt grid_sim)
@@ -200,54 +160,21 @@ fi
 ds_killed_at=""
 source "$root/launch_scripts/lib/grid_sim_progress.sh"
 step_begun() { grid_sim_began "$out/logs/grid_sim.log" "$1"; }  # K
+discovery_fault() {
+  if [[ -n "${kill_step[discovery]+x}" && -z "$ds_killed_at" ]] && step_begun "${kill_step[discovery]}"; then
+    kill -KILL "$ds_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null
+    ds_killed_at=$SECONDS
+    echo "$(date -u +%H:%M:%S) discovery server killed at step ${kill_step[discovery]}" >> "$out/logs/restarts.log"
+  fi
+  if [[ -n "$ds_killed_at" && "$ds_killed_at" != done && -n "${kill_restart[discovery]:-}" ]] &&
+     (( SECONDS - ds_killed_at >= ${kill_restart[discovery]%.*} )); then
+    start_discovery
+    ds_killed_at=done
+    echo "$(date -u +%H:%M:%S) discovery server restarted (1) after ${kill_restart[discovery]} s" >> "$out/logs/restarts.log"
+  fi
+}
 gs_done_rc=""
-if [[ ${#kill_restart[@]} -gt 0 || $restart_max -gt 0 || -n "${kill_step[discovery]+x}" ]]; then
-  while true; do
-    if ! kill -0 "$gs_pid" 2>/dev/null; then
-      # grid_sim killed on purpose comes back with --resume; any other end is the run's end.
-      if [[ -n "${kill_restart[grid_sim]:-}" && ${restarts_of[grid_sim]:-0} -eq 0 ]]; then
-        wait "$gs_pid" 2>/dev/null; gs_done_rc=$?
-        if (( gs_done_rc != 0 )); then
-          sleep "${kill_restart[grid_sim]}"
-          restart "$gs_pid" "killed at step ${kill_step[grid_sim]} (${kill_phase[grid_sim]}), restarted after ${kill_restart[grid_sim]} s"
-          gs_pid=${pids[-1]}; gs_done_rc=""
-          continue
-        fi
-      fi
-      break
-    fi
-    if [[ -n "${kill_step[discovery]+x}" && -z "$ds_killed_at" ]] && step_begun "${kill_step[discovery]}"; then
-      kill -KILL "$ds_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null
-      ds_killed_at=$SECONDS
-      echo "$(date -u +%H:%M:%S) discovery server killed at step ${kill_step[discovery]}" >> "$out/logs/restarts.log"
-    fi
-    if [[ -n "$ds_killed_at" && "$ds_killed_at" != done && -n "${kill_restart[discovery]:-}" ]] &&
-       (( SECONDS - ds_killed_at >= ${kill_restart[discovery]%.*} )); then
-      start_discovery
-      ds_killed_at=done
-      echo "$(date -u +%H:%M:%S) discovery server restarted (1) after ${kill_restart[discovery]} s" >> "$out/logs/restarts.log"
-    fi
-    for p in "${pids[@]}"; do
-      [[ -z "$p" || "$p" == "$gs_pid" ]] && continue
-      name="${pid_name[$p]}"
-      [[ "$name" == house_* || "$name" == utility ]] || continue
-      kill -0 "$p" 2>/dev/null && continue
-      wait "$p" 2>/dev/null; prc=$?
-      [[ $prc -eq 0 ]] && { drop_pid "$p"; continue; }
-      if [[ -n "${kill_restart[$name]:-}" && ${restarts_of[$name]:-0} -eq 0 ]]; then
-        sleep "${kill_restart[$name]}"
-        restart "$p" "killed at step ${kill_step[$name]} (${kill_phase[$name]}), restarted after ${kill_restart[$name]} s"
-      elif (( ${restarts_of[$name]:-0} < restart_max )); then
-        restart "$p" "exited with code $prc"
-      else
-        drop_pid "$p"
-        echo "run_scenario: $name exited with code $prc and is not restarted" >&2
-        [[ -n "${kill_step[$name]+x}" && -z "${kill_restart[$name]:-}" ]] || failed_rc=${failed_rc:-$prc}
-      fi
-    done
-    sleep 0.2
-  done
-fi
+fault_watching && fault_supervise "$gs_pid" discovery_fault
 if [[ -n "$gs_done_rc" ]]; then rc_gs=$gs_done_rc; else wait "$gs_pid"; rc_gs=$?; fi
 rc=${failed_rc:-0}
 [[ $rc_gs -ne 0 ]] && { echo "run_scenario: grid_sim failed with exit code $rc_gs" >&2; rc=$rc_gs; }
