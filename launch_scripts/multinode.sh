@@ -27,13 +27,18 @@
 #   --loss-node n --loss-pct P   drop P % of the packets node n sends (nftables numgen)
 #   --rate-node n --rate-kbit R  cap what node n sends at R kbit/s (tc tbf, 200 ms queue);
 #                             the kernel has no netem, so there is no fixed delay
+#   --kill WHO --kill-at-step K [--kill-phase P] [--restart-after S]   (repeatable)
+#   --restart-failed [N]      as run_scenario.sh (WHO: house_<id>, utility, grid_sim); a
+#                             restarted process runs again on its own node, from its files
 # Results land in DIR as with run_scenario.sh (node 0's logs in DIR/logs); node n's files
 # (its houses' logs and private logs) in DIR/nodes/<n>/. Namespaces, links and processes
 # are removed on exit, Ctrl-C and failure. Needs root and network namespaces (exit 2).
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,33p' "$0"; }
+usage() { sed -n '2,36p' "$0"; }
 die() { echo "multinode.sh: $*" >&2; exit 2; }
+fault_die() { die "$1"; }
+source "$root/launch_scripts/lib/process_faults.sh"
 [[ $# -ge 1 ]] || { usage; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 [[ "$1" != -* ]] || { echo "multinode.sh: unknown option '$1' (the SCENARIO file comes first)" >&2; usage >&2; exit 2; }
@@ -42,6 +47,8 @@ nodes=3; out=""; node_map=""; controller=""; bin="$root/build/bin"; utility_opts
 cut_node=""; cut_at=""; cut_steps=1; loss_node=""; loss_pct=""; rate_node=""; rate_kbit=""; secure=0; discovery=""
 need() { [[ $# -ge 2 && -n "$2" ]] || die "option $1 needs a value"; }
 while [[ $# -gt 0 ]]; do
+  fault_arg "$@"
+  (( fault_used > 0 )) && { shift "$fault_used"; continue; }
   case "$1" in
     --nodes) need "$@"; nodes="$2"; shift 2 ;;
     --out) need "$@"; out="$2"; shift 2 ;;
@@ -86,6 +93,7 @@ if [[ -n "$rate_node$rate_kbit" ]]; then
   is_uint "$rate_kbit" && (( rate_kbit >= 8 )) || die "--rate-kbit expects an integer rate >= 8 (kbit/s), got '$rate_kbit'"
   command -v tc > /dev/null || die "--rate-kbit needs iproute2's tc"
 fi
+fault_check 0
 for exe in grid_sim utility_controller gei_agent; do
   [[ -x "$bin/$exe" ]] || die "$bin/$exe missing; run launch_scripts/setup.sh"
 done
@@ -214,7 +222,8 @@ if [[ "$discovery" == unicast ]]; then
   done
   unicast_layout "$domain" "$(addr_of 0)" "${entries[@]}" || die "the unicast layout does not fit (see above)"
 fi
-start() {  # node, name, dir, command...
+start() {  # node, name, dir, command...  (a restart repeats them, with --resume)
+  cmd_of[$2]="$(printf '%q ' "$@")"
   local k="$1" name="$2" dir="$3"; shift 3
   mkdir -p "$dir/logs"
   local how=(GEI_DISCOVERY_SERVER="$ds")
@@ -255,12 +264,12 @@ if [[ "$discovery" == server ]]; then
   sleep 0.5
 fi
 common=(--scenario "$scenario" --domain "$domain")
-start 0 grid_sim "$out" "$bin/grid_sim" run "${common[@]}" --out "$out"
+start 0 grid_sim "$out" "$bin/grid_sim" run "${common[@]}" --out "$out" $(crash_opt grid_sim)
 gs_pid=${pids[-1]}
-start 0 utility "$out" "$bin/utility_controller" run "${common[@]}" --out "$out" ${controller:+--controller "$controller"} "${utility_opts[@]}"
+start 0 utility "$out" "$bin/utility_controller" run "${common[@]}" --out "$out" ${controller:+--controller "$controller"} "${utility_opts[@]}" $(crash_opt utility)
 for h in $houses; do
   k=${node_of[$h]}
-  start "$k" "house_$h" "$out/nodes/$k" "$bin/gei_agent" run "${common[@]}" --out "$out/nodes/$k" --house "$h"
+  start "$k" "house_$h" "$out/nodes/$k" "$bin/gei_agent" run "${common[@]}" --out "$out/nodes/$k" --house "$h" $(crash_opt "house_$h")
 done
 echo "multinode: $nodes nodes on $subnet.0/24 (namespaces gei${tag}-*), grid_sim and utility on node 0, $(wc -w <<< "$houses") houses on nodes 1..$((nodes - 1)); results in $out"
 
@@ -297,9 +306,12 @@ if [[ -n "$cut_node" ]]; then
   watch_pids+=($!)
 fi
 
-# The run ends when grid_sim ends; the others follow its final clock.
-wait "$gs_pid"; rc_gs=$?
-rc=0
+# The run ends when grid_sim ends; the others follow its final clock. Meanwhile a process
+# that dies is restarted when asked (--kill ... --restart-after, --restart-failed).
+gs_done_rc=""
+fault_watching && fault_supervise "$gs_pid"
+if [[ -n "$gs_done_rc" ]]; then rc_gs=$gs_done_rc; else wait "$gs_pid"; rc_gs=$?; fi
+rc=${failed_rc:-0}
 [[ $rc_gs -ne 0 ]] && { echo "multinode: grid_sim failed with exit code $rc_gs" >&2; rc=$rc_gs; }
 deadline=$((SECONDS + 30))
 for p in "${pids[@]}"; do
@@ -312,6 +324,8 @@ for p in "${pids[@]}"; do
     continue
   fi
   wait "$p"; prc=$?
+  name="${pid_name[$p]}"
+  [[ -n "${kill_step[$name]+x}" && -z "${kill_restart[$name]:-}" ]] && continue  # killed on purpose, not back
   if [[ $prc -ne 0 && $rc -eq 0 && -z "$cut_node$loss_node" ]]; then
     echo "multinode: ${pid_name[$p]} failed with exit code $prc; the end of ${pid_out[$p]}:" >&2
     tail -n 5 "${pid_out[$p]}" >&2

@@ -1,6 +1,6 @@
 # Multi-node runs, each node a network namespace (launch_scripts/multinode.sh). They need
 # root; elsewhere they report themselves skipped with the reason (exit 77).
-foreach(t small small_secure node_map_and_bad_input cut_link interrupted default default_narrative default_secured)
+foreach(t small small_secure node_map_and_bad_input cut_link kill_and_restart interrupted default default_narrative default_secured)
   add_test(NAME multinode_${t}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/multinode.py ${t}
            WORKING_DIRECTORY ${GEI_SOURCE_ROOT})

@@ -97,7 +97,9 @@ def test_node_map_and_bad_input():
     """A node map places houses; bad options and maps are refused with exit 2."""
     skip_unless_namespaces()
     bad = [(["--nodes", "1"], "--nodes expects"), (["--nodes", "3", "--cut-node", "7", "--cut-at-step", "1"], "--cut-node expects"),
-           (["--nodes", "3", "--bogus"], "unknown option"), (["--nodes", "3", "--loss-node", "1", "--loss-pct", "0"], "--loss-pct expects")]
+           (["--nodes", "3", "--bogus"], "unknown option"), (["--nodes", "3", "--loss-node", "1", "--loss-pct", "0"], "--loss-pct expects"),
+           (["--nodes", "3", "--kill", "discovery", "--kill-at-step", "1"], "--kill expects house_<id>, utility or grid_sim"),
+           (["--nodes", "3", "--kill", "utility", "--kill-at-step", "x"], "--kill-at-step K")]
     for extra, words in bad:
         p = subprocess.run([str(MULTINODE), str(FIVE), "--out", str(scratch("gei_mn_")), *extra],
                            capture_output=True, text=True, timeout=60)
@@ -139,6 +141,29 @@ def test_cut_link():
         steps = sorted(int(x["step"]) for x in meter if x["house_id"] == str(h))
         check(steps == [0, 3, 4, 5], f"house {h}'s readings at steps {steps}, expected 0 and 3-5")
     print(f"PASS multinode cut link (houses {sorted(cut)} away for steps 1-2, back from step 3)")
+
+
+def test_kill_and_restart():
+    """A house, the utility and grid_sim each killed in a later step and restarted on their
+    own nodes (house_59 before its range at step 1, the utility before its plan at step 2,
+    grid_sim once step 3's plan clock is out): the fault-free multi-node run's files."""
+    skip_unless_namespaces()
+    sys.path.insert(0, str(ROOT / "tests/restart"))
+    from restart import PACED, restarts, same_apart_from_restarts  # noqa: E402
+    sc = variant(PACED, "mn_restarts")
+    clean = multinode(sc, 3, "--controller", "greedy")
+    m = multinode(sc, 3, "--controller", "greedy",
+                  "--kill", "house_59", "--kill-at-step", "1", "--restart-after", "0.5",
+                  "--kill", "utility", "--kill-at-step", "2", "--restart-after", "1",
+                  "--kill", "grid_sim", "--kill-at-step", "3", "--kill-phase", "plan", "--restart-after", "1")
+    who = sorted(r["who"] for r in restarts(m))
+    check(who == ["grid_sim", "house_59", "utility"], f"three restarts recorded: {restarts(m)}")
+    log = (m / "logs/restarts.log").read_text()
+    check(all(f"{w} restarted (1)" in log for w in who), f"restarts.log names each: {log!r}")
+    k = node_map(m)[59]
+    check("resumed from" in (m / f"nodes/{k}/logs/house_59.log").read_text(), f"house 59 resumed on its node {k}")
+    files = same_apart_from_restarts(clean, m)
+    print(f"PASS multinode kill and restart ({len(files)} CSV files and summary.json as without the crashes)")
 
 
 def test_interrupted():
@@ -219,7 +244,8 @@ def test_default_secured():
     print(f"PASS multinode default secured ({len(logs)} processes under their own identities)")
 
 
-TESTS = {f.__name__[5:]: f for f in (test_small, test_small_secure, test_node_map_and_bad_input, test_cut_link, test_interrupted,
+TESTS = {f.__name__[5:]: f for f in (test_small, test_small_secure, test_node_map_and_bad_input, test_cut_link, test_kill_and_restart,
+                                     test_interrupted,
                                      test_default, test_default_narrative, test_default_secured)}
 
 if __name__ == "__main__":
