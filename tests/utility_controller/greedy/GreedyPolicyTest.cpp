@@ -63,12 +63,14 @@ TEST(greedy_Policy, FirstStepClosesTheEswsNextToTheGfms) {
 // once, with the stated mismatch (every house is GEI: mpc.mismatch_base_kw, 1 kW), the
 // step's RoCoF breaks the 1.94 Hz/s the MPC's margin allows (7.92 kW of step with its
 // mismatch, 60 x 7.92 / (2 x 5 x 24.5)): the block is energized and its houses come in
-// only while the step and its mismatch stay within it (13 houses: 6.5 + 1 kW). With the
-// GEI houses' residual stated as well (mpc.gei_residual_kw 0.05 kW: 3 x 0.05 x sqrt(n)),
-// 12 (6 + 1 + 0.52 kW; 13: 8.04 kW). A source of twice the inertia takes them all.
+// only while the step and its mismatch stay within it (13 houses: 6.5 + 1 kW, without the
+// GEI houses' residual). With it stated (mpc.gei_residual_kw 0.05 kW, the default:
+// 3 x 0.05 x sqrt(n)), 12 (6 + 1 + 0.52 kW; 13: 8.04 kW). A source of twice the inertia
+// takes them all.
 TEST(greedy_Policy, HousesWhoseStepBreaksTheRocofWait) {
   Fixture f;
   f.houseLoad(0.5);
+  f.s.mpc.gei_residual_kw = 0.0;
   auto p = planGreedy(f.s, f.grid, f.ranges, f.pv);
   EXPECT_TRUE(f.closes(p, "S5"));
   EXPECT_EQ(servedIn(f, p, "B4"), 13);
