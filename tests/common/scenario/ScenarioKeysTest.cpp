@@ -52,12 +52,15 @@ std::string errorWithBadValue(const ScenarioKey& k, std::string& key_path) {
   key_path = path + "." + std::string(k.key);
   const auto file = std::filesystem::temp_directory_path() / "gei_scenario_keys_bad_value.yaml";
   std::ofstream(file) << YAML::Dump(root);
+  std::string what;
   try {
     loadScenario(file.string());
   } catch (const gei::InputError& e) {
-    return e.what();
+    what = e.what();
   }
-  return "";
+  std::error_code ignored;
+  std::filesystem::remove(file, ignored);
+  return what;
 }
 }  // namespace
 

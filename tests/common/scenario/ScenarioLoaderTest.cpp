@@ -30,13 +30,17 @@ std::string variant(const std::string& name, const std::string& from, const std:
   return path.string();
 }
 
+// The loader's error for the file, which is then removed (the variants are scratch).
 std::string errorOf(const std::string& path) {
+  std::string what;
   try {
     loadScenario(path);
   } catch (const InputError& e) {
-    return e.what();
+    what = e.what();
   }
-  return "";
+  std::error_code ignored;
+  if (path.rfind(std::filesystem::temp_directory_path().string(), 0) == 0) std::filesystem::remove(path, ignored);
+  return what;
 }
 }  // namespace
 
