@@ -8,6 +8,7 @@ compute), so each phase's wall time is the protocol's own cost.
 import json
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -16,6 +17,7 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DEFAULT = ROOT / "data/scenarios/ieee123_blackstart.yaml"
 CLK = os.sysconf("SC_CLK_TCK")
+SCRATCH = []  # folders removed at the end when every run went well (kept for a look otherwise)
 
 
 def variant(changes):
@@ -24,7 +26,8 @@ def variant(changes):
     for old, new in changes:
         assert old in text, old
         text = text.replace(old, new)
-    path = pathlib.Path(tempfile.mkdtemp(prefix="gei_bench_")) / "scenario.yaml"
+    SCRATCH.append(pathlib.Path(tempfile.mkdtemp(prefix="gei_bench_")))
+    path = SCRATCH[-1] / "scenario.yaml"
     path.write_text(text)
     return path
 
@@ -65,6 +68,7 @@ def cpu_s(pid):
 
 def run(scenario, domain, watch_idle=False, secure=False):
     out = pathlib.Path(tempfile.mkdtemp(prefix="gei_bench_run_"))
+    SCRATCH.append(out)
     cmd = [str(ROOT / "launch_scripts/run_scenario.sh"), str(scenario), "--out", str(out), "--domain", str(domain)]
     if secure:
         cmd.append("--secure")
@@ -154,4 +158,8 @@ def idle(secure):
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    rc = main()
+    if rc == 0:
+        for d in SCRATCH:
+            shutil.rmtree(d, ignore_errors=True)
+    sys.exit(rc)
