@@ -123,9 +123,8 @@ def main():
         if got is None:
             return 1
         report(*got)
-    for mode in modes:
-        idle(mode)
-    return 0
+    measured = [idle(mode) for mode in modes]
+    return 0 if all(measured) else 1
 
 
 def report(rc, wall, s, rss_kb, n, out, secure):
@@ -155,6 +154,7 @@ def idle(secure):
         print(f"  summed CPU of {n} processes while idle: {100 * cpu:.0f} % of one core")
     else:
         print(f"  idle CPU not measured (exit code {rc}); logs in {out}/logs")
+    return cpu is not None
 
 
 if __name__ == "__main__":
