@@ -120,6 +120,14 @@ elif [[ "$discovery" == server ]]; then
   start_discovery
   export GEI_DISCOVERY_SERVER="127.0.0.1:$ds_port"
   sleep 0.5
+  # A server that cannot listen exits at once: the port is taken, most likely by another
+  # run on the same domain, whose participants this run's would then meet.
+  kill -0 "$ds_pid" 2>/dev/null || {
+    echo "run_scenario.sh: the Discovery Server could not listen on 127.0.0.1:$ds_port (domain $domain):" \
+         "is another run using domain $domain? Pick another with --domain N (or the port with --ds-port P)." >&2
+    tail -n 3 "$out/logs/discovery_server.out" >&2
+    exit 2
+  }
 fi
 
 start() {  # name, command...  (a restart of the same name keeps its participant id)

@@ -8,7 +8,8 @@
 #   --controllers LIST    mpc,greedy (default); a controller that is not available makes
 #                         its runs fail: they are recorded as failed in sweep.csv
 #   --scenario FILE       base scenario (default data/scenarios/ieee123_blackstart.yaml)
-#   --domain-base N       DDS domain of the first run (default 150); run i uses N + i mod 50
+#   --domain-base N       DDS domain of the first run (default 180, above the tests' 130-179);
+#                         run i uses N + i mod 50
 #   --quiet-steps         no per-step progress lines inside each run
 # Scenario variants go to DIR/scenarios/, runs to DIR/runs/<controller>_p<pen>_s<seed>/
 # (each with its report.html), figures to DIR/figures/. Exit code 0 when every run
@@ -16,9 +17,9 @@
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 py=/usr/bin/python3
-usage() { sed -n '2,15p' "$0"; }
+usage() { sed -n '2,16p' "$0"; }
 pens="15,25,50,75,100"; seeds="1"; controllers="mpc,greedy"; out=""
-scenario="$root/data/scenarios/ieee123_blackstart.yaml"; domain_base=150; step_progress=1
+scenario="$root/data/scenarios/ieee123_blackstart.yaml"; domain_base=180; step_progress=1
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --penetrations) pens="$2"; shift 2 ;;

@@ -2,13 +2,14 @@
 """A house that crashes and comes back (issue: any process can crash and come back).
 
 Usage: restart.py TEST. Each test runs the five-house scenario for 6 steps, paced so that
-a kill lands in a known step, over real DDS on its own domain ids (148-179).
+a kill lands in a known step, over real DDS on its own domain ids (147-179).
 """
 import json
 import pathlib
 import shutil
 import subprocess
 import sys
+import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests/integration"))
@@ -305,6 +306,19 @@ def test_bad_options():
         p = subprocess.run([str(ROOT / "launch_scripts/run_scenario.sh"), str(ROOT / "tests/data/scenarios/five_houses.yaml"),
                             "--out", "/tmp/gei_bad_restart", *extra], capture_output=True, text=True, timeout=60)
         check(p.returncode == 2 and words in p.stderr, f"{extra}: exit {p.returncode}, stderr {p.stderr!r}")
+    # A domain whose Discovery Server port another server holds (another run on it): refused.
+    port = 11811 + 147
+    ds = subprocess.Popen(["fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", str(port)],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        time.sleep(1.0)
+        p = subprocess.run([str(ROOT / "launch_scripts/run_scenario.sh"), str(ROOT / "tests/data/scenarios/five_houses.yaml"),
+                            "--out", str(scratch("gei_run_")), "--domain", "147"], capture_output=True, text=True, timeout=60)
+        check(p.returncode == 2 and f"could not listen on 127.0.0.1:{port} (domain 147)" in p.stderr,
+              f"a taken Discovery Server port: exit {p.returncode}, stderr {p.stderr!r}")
+    finally:
+        ds.terminate()
+        ds.wait()
     agent = ROOT / "build/bin/gei_agent"
     for extra, words in ((["--absent-steps", "2-1"], "expected K-M"), (["--crash-at", "1:plan"], "K:operation or K:ranges"),
                          (["--absent-steps", "3-9"], "the scenario has steps 0..3")):
