@@ -8,7 +8,11 @@
         appends the run's line to SWEEP.csv (header first when new); RC is run_scenario's code
     sweep_collect.py figures SWEEP_DIR
         renders the sweep figures into SWEEP_DIR/figures
+    sweep_collect.py table SWEEP_DIR [CONTROLLER]
+        prints the per-penetration table of docs/experiments.md (markdown) for one
+        controller (default mpc), from SWEEP_DIR/sweep.csv and each run's summary.json
 """
+import ast
 import csv
 import json
 import pathlib
@@ -140,6 +144,37 @@ def print_table(sweep_csv):
             print("  mpc " + (f"below greedy at {', '.join(f'{p:g} %' for p in below)}" if below
                               else "not below greedy at any penetration with both"))
 
+def markdown_table(sweep_dir, controller="mpc"):
+    """Per penetration over the seeds: energy, violations, repairs, frequency, the stated
+    mismatch's record, the MPC's time per step and the wall time (docs/experiments.md)."""
+    sweep_dir = pathlib.Path(sweep_dir)
+    with open(sweep_dir / "sweep.csv", newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["controller"] == controller]
+    print("| GEI | runs ok | kWh delivered before the TG | kWh over the run | violations / refused commands | "
+          "repairs / fallbacks | lowest f (Hz) / largest RoCoF (Hz/s) | island steps beyond the stated mismatch / "
+          "largest share of it | MPC s a step: median (range over seeds) / max | wall s |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    span = lambda xs, fmt: f"{fmt.format(min(xs))}-{fmt.format(max(xs))}" if xs else "-"  # noqa: E731
+    for pen in sorted({float(r["penetration"]) for r in rows}):
+        at = [r for r in rows if float(r["penetration"]) == pen]
+        ok = [r for r in at if r["status"] == "ok"]
+        num = lambda col: [float(r[col]) for r in ok if r.get(col) not in (None, "")]  # noqa: E731
+        viol = sum(ast.literal_eval(r["limit_violations"]).get("total", 0) for r in ok if r["limit_violations"])
+        beyond = steps = 0
+        share = 0.0
+        for r in ok:
+            sm = json.loads((sweep_dir / r["run_dir"] / "summary.json").read_text()).get("step_mismatch") or {}
+            beyond += sm.get("beyond_stated", 0)
+            steps += sm.get("island_steps", 0)
+            share = max(share, sm.get("largest_of_stated", 0.0))
+        print(f"| {pen:g} % | {len(ok)} of {len(at)} | {span(num('restored_load_kwh_before_tg'), '{:.0f}')} | "
+              f"{span(num('restored_load_kwh'), '{:.0f}')} | {viol} / {sum(num('refused_commands')):.0f} | "
+              f"{sum(num('mpc_repairs')):.0f} / {sum(num('mpc_fallbacks')):.0f} | "
+              f"{min(num('min_frequency_hz'), default=float('nan')):.2f} / "
+              f"{max(num('max_rocof_hz_per_s'), default=float('nan')):.2f} | {beyond} of {steps} / {share:.2f} | "
+              f"{span(num('mpc_time_s'), '{:.1f}')} / {max(num('mpc_max_s'), default=float('nan')):.1f} | "
+              f"{span(num('wall_s'), '{:.0f}')} |")
+
 
 def main(argv):
     if len(argv) >= 2 and argv[1] in ("-h", "--help"):
@@ -153,6 +188,8 @@ def main(argv):
         variant(*argv[2:])
     elif len(argv) >= 2 and argv[1] == "row" and len(argv) == 8:
         row(*argv[2:])
+    elif len(argv) in (3, 4) and argv[1] == "table":
+        markdown_table(*argv[2:])
     elif len(argv) == 3 and argv[1] == "figures":
         print_table(pathlib.Path(argv[2]) / "sweep.csv")
         for f in render_sweep(argv[2]):
