@@ -1,6 +1,7 @@
 #include "utility_controller/milp/BlackStartPlan.h"
 
 #include <algorithm>
+#include <array>
 #include <map>
 #include <optional>
 #include <cmath>
@@ -150,9 +151,9 @@ BlackStartPlan fallbackPlan(const BlackStartInput& in, const std::string& reason
   for (int k = 0; k < p.n; ++k) {
     for (std::size_t s = 0; s < net.switches.size(); ++s) p.switch_closed[s][k] = net.switches[s].closed_now;
     for (std::size_t b = 0; b < net.blocks.size(); ++b) p.block_energized[b][k] = net.blocks[b].energized_now;
-    // Each island's load change against the interval just ended (known where the previous
-    // plan had the house), for its PVs to take up below.
-    std::map<int, double> load_change_kw;
+    // Each island's load change per phase against the interval just ended (known where the
+    // previous plan had the house), for its PVs to take up below.
+    std::map<int, std::array<double, 3>> load_change_kw;
     for (std::size_t h = 0; h < in.houses.size(); ++h) {
       const auto& H = in.houses[h];
       const bool live = islandOf(H.bus) >= 0;
@@ -172,7 +173,22 @@ BlackStartPlan fallbackPlan(const BlackStartInput& in, const std::string& reason
         hp.picked_up[k] = live && H.picked_up_now;
         hp.dispatch_kw[k] = hp.picked_up[k] ? H.forecast_kw[k] : 0.0;
       }
-      if (live && before) load_change_kw[islandOf(H.bus)] += hp.dispatch_kw[k] - *before;
+      const int phases = static_cast<int>(std::count(H.phases.begin(), H.phases.end(), true));
+      if (live && before && phases > 0) {
+        auto& change = load_change_kw[islandOf(H.bus)];
+        for (int ph = 0; ph < 3; ++ph)
+          if (H.phases[static_cast<std::size_t>(ph)]) change[static_cast<std::size_t>(ph)] += (hp.dispatch_kw[k] - *before) / phases;
+      }
+    }
+    // What the island's PVs take up: a rise in full (more PV lowers every phase); a fall only
+    // as far as no phase's load on the GFMs rises (less PV raises all three phases by a third
+    // each, and a single-phase house's fall lowers one: on a default run, taking up such falls
+    // in full put a GFM phase 2-8 % over its rating).
+    std::map<int, double> take_up_kw;
+    for (const auto& [isl, change] : load_change_kw) {
+      const double total = change[0] + change[1] + change[2];
+      const double least_fall = -std::max({change[0], change[1], change[2]});
+      take_up_kw[isl] = total >= 0.0 ? total : -std::min(-total, 3.0 * std::max(0.0, least_fall));
     }
     // PVs held at the previous plan's setpoint (within what the sun gives), then moved, in
     // order, to take up their island's load change: a house's range that moved under its
@@ -184,8 +200,8 @@ BlackStartPlan fallbackPlan(const BlackStartInput& in, const std::string& reason
       if (isl < 0) continue;
       const double sun = std::max(0.0, in.pvs[i].forecast_kw[k]);
       const double held = std::clamp(previousPv(in.pvs[i].name).value_or(sun), 0.0, sun);
-      const double kw = std::clamp(held + load_change_kw[isl], 0.0, sun);
-      load_change_kw[isl] -= kw - held;
+      const double kw = std::clamp(held + take_up_kw[isl], 0.0, sun);
+      take_up_kw[isl] -= kw - held;
       p.pv_kw[i][k] = kw;
     }
   }

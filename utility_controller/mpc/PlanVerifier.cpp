@@ -296,6 +296,7 @@ VerifiedStep planVerified(milp::BlackStartInput in, const milp::BlackStartPlan* 
   const auto started = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
   VerifiedStep out;
+  in.options.time_limit_s = std::min(in.options.time_limit_s, options.first_solve_share * options.time_limit_s);
   out.result = milp::planStep(in, previous);
   for (const auto& line : out.result.log) log(false, line);
   out.verdict = verifyFirstInterval(in, out.result.plan, lim);

@@ -62,6 +62,10 @@ PlanVerdict verifyFirstInterval(const milp::BlackStartInput& in, const milp::Bla
 // the fallback plan (switches held, no new pickups).
 struct RepairOptions {
   double time_limit_s = 45.0;
+  // The first solve's share of time_limit_s: the rest is kept for repairs. (With all of it,
+  // a first solve that ran to the limit left time for one repair, and a plan that needed
+  // two went out as the fallback.)
+  double first_solve_share = 0.7;
   int max_repairs = 6;
   double min_repair_s = 2.0;  // no repair is started with less time left
 };

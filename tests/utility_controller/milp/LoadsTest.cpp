@@ -197,6 +197,29 @@ TEST(milp_fallback, PvsHoldTheirSetpointAndTakeUpTheLoadChange) {
   EXPECT_DOUBLE_EQ(fallbackPlan(f.in, "first").pv_kw[0][0], 5.0);
 }
 
+// Less PV raises every GFM phase by a third of it: a load fall is taken up only as far as no
+// phase's load rises. One single-phase house down by 1 kW: the PV holds. Houses on a, b and c
+// down by 1, 1 and 0.5 kW: 1.5 kW less PV (0.5 a phase), no phase up.
+TEST(milp_fallback, APvTakesUpALoadFallOnlyAsFarAsNoPhaseRises) {
+  auto f = loadFeederWithB1Live();
+  f.geiHouse("ha", 1, 0.5, 3.0, {true, false, false});
+  f.pv("PV1", 2, 5.0);
+  BlackStartPlan previous;
+  previous.n = 6;
+  previous.houses.push_back({"ha", true, {4.0, 4.0, 4.0, 4.0, 4.0, 4.0}, {true, true, true, true, true, true}, {}});
+  previous.pv_names = {"PV1"};
+  previous.pv_kw = {{2.5, 5.0, 5.0, 5.0, 5.0, 5.0}};
+  auto plan = fallbackPlan(f.in, "one phase", &previous);
+  EXPECT_DOUBLE_EQ(plan.houses[0].dispatch_kw[0], 3.0);
+  EXPECT_DOUBLE_EQ(plan.pv_kw[0][0], 2.5);
+  f.geiHouse("hb", 1, 0.5, 3.0, {false, true, false});
+  f.geiHouse("hc", 1, 0.5, 3.0, {false, false, true});
+  previous.houses.push_back({"hb", true, {4.0, 4.0, 4.0, 4.0, 4.0, 4.0}, {true, true, true, true, true, true}, {}});
+  previous.houses.push_back({"hc", true, {3.5, 3.5, 3.5, 3.5, 3.5, 3.5}, {true, true, true, true, true, true}, {}});
+  plan = fallbackPlan(f.in, "three phases", &previous);
+  EXPECT_NEAR(plan.pv_kw[0][0], 1.0, 1e-12);
+}
+
 TEST(milp_fallback, InfeasibleSolveYieldsFallback) {
   auto f = loadFeederWithB1Live();
   f.geiHouse("h1", 1, 0.0, 3.0);
