@@ -256,7 +256,7 @@ namespace {
 // The cut for a failed check, into `in`, in this order:
 // - an island failing alone before its synchronizing close: no pickup by ESW while it
 //   synchronizes (the MILP cannot see that side's load alone; skipped when its step alone
-//   is no larger than its stated mismatch: the pickup is not what fails), then no
+//   is no rise beyond its stated mismatch: no pickup is what fails), then no
 //   synchronizing close in interval 1 (each island planned as itself);
 // - out of the band with a step no larger than its stated mismatch: a smaller step cannot
 //   help (the mismatch of the loads already served is there at zero step), so that GFM's
@@ -269,7 +269,7 @@ void addRepairCut(const PlanVerdict& verdict, milp::BlackStartInput& in) {
   for (const auto& v : verdict.gfms) {
     if (v.ratio <= 1.0 || v.worst.find("before the merge") == std::string::npos) continue;
     before_merge = true;
-    pickup_alone |= std::abs(v.step_before_merge_kw) > v.mismatch_before_merge_kw;
+    pickup_alone |= v.step_before_merge_kw > v.mismatch_before_merge_kw;  // a load rise: a pickup
   }
   if (pickup_alone && !in.options.sync_before_pickup_first) {
     in.options.sync_before_pickup_first = true;
