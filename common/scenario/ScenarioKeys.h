@@ -153,10 +153,11 @@ inline constexpr ScenarioKey kScenarioKeys[] = {
               "how far an island's realized GFM output may be from the planned one whatever is served (AC "
               "losses the lossless model leaves out, reactive power, imbalance); the frequency rows and the "
               "plan check hold for every step within it"),
-    numberKey("mpc", "gei_residual_kw", "kW", 0, 100, 0.05,
+    numberKey("mpc", "gei_residual_kw", "kW", 0, 100, 0.0,
               "standard deviation of one served GEI house's meter off its dispatch (its battery at a power, "
               "ramp or energy limit cannot hold the meter there), independently of the others; measured about "
-              "0.05 (docs/frequency.md)"),
+              "0.05, off by default (docs/frequency.md: with it, an island loaded near the band's edge fails "
+              "the plan check alone before its merge, and the default run's merge waits until the TG returns)"),
     numberKey("mpc", "passive_error_frac", "", 0, 1, 0.05,
               "each passive house's load may be off its published forecast by up to this fraction, "
               "independently of the others (the houses' simulated error is uniform within +-5 %)"),

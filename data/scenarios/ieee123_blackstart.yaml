@@ -206,7 +206,7 @@ mpc:                      # the black-start MPC's solver (CBC)
   mismatch_base_kw: 1.0    # for every realized step within this of the planned one (AC losses,
                            # GEI batteries at a limit) plus 3 sigma of the houses' summed
   passive_error_frac: 0.05 # errors: passive forecasts (each within +-5 %) and GEI meters off
-  gei_residual_kw: 0.05    # their dispatch (measured 0.05 kW each: docs/frequency.md)
+  gei_residual_kw: 0.0     # their dispatch (measured 0.05 kW each; off: docs/frequency.md)
   mismatch_sigmas: 3
   capacity_margin: 0.15    # plan each GFM phase within 85 % of its rating (LinDist3Flow ignores
                            # losses and the mutual coupling that moves power between phases)

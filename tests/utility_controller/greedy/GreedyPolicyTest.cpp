@@ -64,7 +64,7 @@ TEST(greedy_Policy, FirstStepClosesTheEswsNextToTheGfms) {
 // step's RoCoF breaks the 1.94 Hz/s the MPC's margin allows (7.92 kW of step with its
 // mismatch, 60 x 7.92 / (2 x 5 x 24.5)): the block is energized and its houses come in
 // only while the step and its mismatch stay within it (13 houses: 6.5 + 1 kW, without the
-// GEI houses' residual). With it stated (mpc.gei_residual_kw 0.05 kW, the default:
+// GEI houses' residual). With it stated (mpc.gei_residual_kw 0.05 kW, as measured:
 // 3 x 0.05 x sqrt(n)), 12 (6 + 1 + 0.52 kW; 13: 8.04 kW). A source of twice the inertia
 // takes them all.
 TEST(greedy_Policy, HousesWhoseStepBreaksTheRocofWait) {
