@@ -177,6 +177,8 @@ void HouseLoop::tryOperate() {
     const auto why = checkDispatch(dp->second.p_ref_kw(), s_.horizon);
     if (why.empty()) {
       dispatch = &dp->second.p_ref_kw();
+      held_step_ = k;
+      held_kw_ = *dispatch;
     } else {
       note = "dispatch rejected: " + why;
       log_.warn("step {}: {}", k, note);
@@ -190,10 +192,6 @@ void HouseLoop::tryOperate() {
     dispatch = &carried;
     note = "no dispatch for step " + std::to_string(k) + ": following step " + std::to_string(held_step_) + "'s";
     log_.warn("step {}: {}", k, note);
-  }
-  if (dispatch != nullptr && dispatch != &carried) {
-    held_step_ = k;
-    held_kw_ = *dispatch;
   }
   auto meter = house_.operate(s_.stepTime(k), s_.dt_s, energized, dispatch);
   if (!meter.note.empty()) note += (note.empty() ? "" : "; ") + meter.note;
