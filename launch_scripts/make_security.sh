@@ -8,10 +8,11 @@
 #               StepDone.house_<id>; subscribes to SimClock (partition "houses"),
 #               MeterStatus.house_<id> and DispatchSignal.house_<id>; nothing else;
 #   utility     subscribes to every house's range, GridState and SimClock ("utility");
-#               publishes ControlPlan, every DispatchSignal.house_<id> and StepDone;
+#               publishes ControlPlan, every DispatchSignal.house_<id>, DispatchLog (the
+#               recorder's copy of the dispatches) and StepDone;
 #   grid_sim    runs the feeder and records: publishes SimClock, GridState, GridEvents and
 #               every MeterStatus.house_<id>; subscribes to StepDone, ControlPlan and every
-#               house's range, reading, StepDone and dispatch (the recorder's files);
+#               house's range, reading and StepDone, and DispatchLog (the recorder's files);
 #   observer    subscribes to GridState, GridEvents, SimClock, ControlPlan and StepDone
 #               (the hubs'), never a house topic; publishes nothing.
 # (the XML schema wants a grant's publish rules before its subscribe rules.)
@@ -20,7 +21,7 @@
 # already in DIR, makes the missing ones; keys are written mode 0600 in 0700 folders.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,20p' "$0"; }
+usage() { sed -n '2,21p' "$0"; }
 die() { echo "make_security.sh: $*" >&2; exit 2; }
 [[ $# -ge 1 ]] || { usage; exit 2; }
 case "$1" in
@@ -137,10 +138,10 @@ identity grid_sim
 { rule publish houses SimClock
   rule publish utility SimClock
   rule publish - GridState GridEvents $(all_house MeterStatus)
-  rule subscribe - StepDone ControlPlan $(all_house StepDone) $(all_house MeterReading) $(all_house FlexibilityRange) $(all_house DispatchSignal)
+  rule subscribe - StepDone ControlPlan $(all_house StepDone) $(all_house MeterReading) $(all_house FlexibilityRange) DispatchLog
 } | permissions grid_sim
 identity utility
-{ rule publish - ControlPlan StepDone $(all_house DispatchSignal)
+{ rule publish - ControlPlan DispatchLog StepDone $(all_house DispatchSignal)
   rule subscribe utility SimClock
   rule subscribe - GridState $(all_house FlexibilityRange)
 } | permissions utility

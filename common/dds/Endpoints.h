@@ -220,7 +220,6 @@ class HouseReader {
   int aliveWriters() const { return reader_.aliveWriters(); }
   int matched() const { return reader_.matched(); }
   int houseId() const { return house_id_; }
-  void setGate(std::shared_ptr<WriterGate> gate) { reader_.setGate(std::move(gate)); }
   // Samples that came on this house's topic under another house's key, dropped: a
   // writer's mistake (or, without DDS Security, an impersonation).
   int foreignSamples() const { return foreign_.load(); }
@@ -281,14 +280,6 @@ class AllHousesReader {
   // As Reader::onSamples, for every house's topic.
   void onSamples(const std::function<void(std::vector<Sample>)>& on_samples) {
     for (auto& r : readers_) r->onSamples(on_samples);
-  }
-  // One gate for every house's reader.
-  void setGate(const std::shared_ptr<WriterGate>& gate) {
-    for (auto& r : readers_) r->setGate(gate);
-  }
-  // A gate per house (e.g. one per hub participant of a group: HouseParticipants).
-  void setGates(const std::function<std::shared_ptr<WriterGate>(int house_id)>& gate_of) {
-    for (auto& r : readers_) r->setGate(gate_of(r->houseId()));
   }
   // Summed over the houses (HouseReader::foreignSamples).
   int foreignSamples() const {

@@ -203,8 +203,10 @@ class FeederRun {
         record(r.step()).ranges[r.house_id()] = r;
         barrier_.sample(houseName(r.house_id()), r.step(), 2);
       }
-    for (auto& d : bus_.dispatch_in.takeAll())
-      if (s_.house(d.house_id()) != nullptr && d.step() >= current_step_) record(d.step()).dispatch[d.house_id()] = d;
+    for (auto& chunk : bus_.dispatch_log_in.takeAll())
+      if (chunk.step() >= current_step_)
+        for (auto& d : dds::unpackDispatchLog(chunk))
+          if (s_.house(d.house_id()) != nullptr) record(d.step()).dispatch[d.house_id()] = d;
   }
 
   std::vector<std::string> liveHouses() const {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/dds/ClockPartitions.h"
+#include "common/dds/DispatchLog.h"
 #include "common/dds/Endpoints.h"
 #include "common/dds/HouseParticipants.h"
 #include "common/dds/SampleQueue.h"
@@ -28,17 +29,16 @@ struct GridSimBus {
         meter_in(bell, houses.ofHouse(), "MeterReading", house_ids),
         plan_in(bell, participant, "ControlPlan"),
         range_in(bell, houses.ofHouse(), "FlexibilityRange", house_ids),
-        dispatch_in(bell, houses.ofHouse(), "DispatchSignal", house_ids),
-        plan_gate(std::make_shared<dds::SingleParticipantGate>()) {
+        dispatch_log_in(bell, participant, "DispatchLog"),
+        plan_gate(std::make_shared<dds::SingleParticipantGate>()),
+        dispatch_gate(std::make_shared<dds::SingleParticipantGate>()) {
     // Each group's houses hear the clock from that group's participant.
     for (auto* p : houses.all())
       clock_to_houses.push_back(std::make_unique<dds::Writer<msg::SimClockPubSubType>>(
           *p, "SimClock", dds::EndpointOptions::inPartition(dds::kHouseClockPartition)));
-    // Plans and dispatches from one utility at a time (a restarted one is taken); the
-    // utility writes dispatches from its participant of each house's group: a gate each.
-    for (size_t i = 0; i < houses.all().size(); ++i) dispatch_gates.push_back(std::make_shared<dds::SingleParticipantGate>());
+    // Plans and the dispatches' log from one utility at a time (a restarted one is taken).
     plan_in.reader().setGate(plan_gate);
-    dispatch_in.reader().setGates([this](int id) { return dispatch_gates[houses.indexOf(id)]; });
+    dispatch_log_in.reader().setGate(dispatch_gate);
   }
 
   // The clock to the utility, and to the houses when they hear its phase (ClockPartitions.h).
@@ -49,21 +49,17 @@ struct GridSimBus {
   }
   // The participant whose plans or dispatches were refused last (a second utility).
   std::string lastRefusedUtility() const {
-    std::string last = plan_gate->lastRefused();
-    for (const auto& g : dispatch_gates)
-      if (last.empty()) last = g->lastRefused();
-    return last;
+    const std::string last = plan_gate->lastRefused();
+    return last.empty() ? dispatch_gate->lastRefused() : last;
   }
   // Samples refused from a second utility, and samples on a house's topic under another
   // house's id (both dropped by the readers).
   int secondUtilitySamples() const {
-    int n = plan_gate->refused();
-    for (const auto& g : dispatch_gates) n += g->refused();
-    return n;
+    return plan_gate->refused() + dispatch_gate->refused();
   }
   int foreignSamples() {
     return meter_in.reader().foreignSamples() + range_in.reader().foreignSamples() +
-           house_done_in.reader().foreignSamples() + dispatch_in.reader().foreignSamples();
+           house_done_in.reader().foreignSamples();
   }
 
   dds::Participant participant;
@@ -79,11 +75,12 @@ struct GridSimBus {
   dds::QueuedReader<dds::AllHousesReader<msg::StepDonePubSubType>> house_done_in;
   dds::QueuedReader<dds::AllHousesReader<msg::MeterReadingPubSubType>> meter_in;
   dds::QueuedReader<dds::Reader<msg::ControlPlanPubSubType>> plan_in;
-  // The recorder's own subscriptions: what the houses and the utility tell each other.
+  // The recorder's own subscriptions: what the houses and the utility tell each other
+  // (the dispatches as the utility's copy of what it sent, DispatchLog).
   dds::QueuedReader<dds::AllHousesReader<msg::FlexibilityRangePubSubType>> range_in;
-  dds::QueuedReader<dds::AllHousesReader<msg::DispatchSignalPubSubType>> dispatch_in;
+  dds::QueuedReader<dds::Reader<msg::DispatchLogPubSubType>> dispatch_log_in;
   std::shared_ptr<dds::SingleParticipantGate> plan_gate;
-  std::vector<std::shared_ptr<dds::SingleParticipantGate>> dispatch_gates;
+  std::shared_ptr<dds::SingleParticipantGate> dispatch_gate;
 };
 
 }  // namespace gei::gridsim

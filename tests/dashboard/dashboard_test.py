@@ -244,7 +244,7 @@ def test_replay():
     the last step, and the slider shows each step as the recorder wrote it, the absent
     house among the events."""
     sc = variant([("startup_deadline_s: 15", "startup_deadline_s: 4")], "replay")
-    out = run(sc, 194, "--skip-house", "90")
+    out = run(sc, 138, "--skip-house", "90")
     rec = recorded(out)
     dash = Dashboard("--replay", str(out), "--scenario", str(sc))
     try:
@@ -349,7 +349,7 @@ def test_bad_input():
         taken.bind(("127.0.0.1", 0))
         taken.listen()
         port = taken.getsockname()[1]
-        expect_bad(["--scenario", str(FIVE), "--domain", "195", "--port", str(port)], 2, f"127.0.0.1:{port}", "in use",
+        expect_bad(["--scenario", str(FIVE), "--domain", "143", "--port", str(port)], 2, f"127.0.0.1:{port}", "in use",
                    "free port")
     empty = scratch("gei_dash_bad_")
     expect_bad(["--replay", str(empty / "nowhere"), "--scenario", str(FIVE)], 2, "does not exist")
@@ -371,7 +371,7 @@ def test_bad_input():
     (empty / "blocks.csv").write_text("step,time,block,energized,island\n0,09:00,B99,0,-1\n")
     expect_bad(["--replay", str(empty), "--scenario", str(FIVE)], 2, "B99", "another scenario")
     # A live dashboard answers at once (before any run), and stops cleanly on SIGTERM.
-    dash = Dashboard("--scenario", str(FIVE), "--domain", "196", env=env_for(196))
+    dash = Dashboard("--scenario", str(FIVE), "--domain", "145", env=env_for(145))
     try:
         check('"current_step":-1' in dash.get("/state.json"), "a dashboard without a run shows a step")
         check("<svg id=\"feeder\"" in dash.get("/"), "the page has no feeder drawing")

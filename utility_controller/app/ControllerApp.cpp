@@ -13,6 +13,7 @@
 #include "common/core/Error.h"
 #include "common/core/ExitCode.h"
 #include "common/dds/ClockPartitions.h"
+#include "common/dds/DispatchLog.h"
 #include "common/dds/Endpoints.h"
 #include "common/dds/SampleQueue.h"
 #include "common/dds/StepDoneWriter.h"
@@ -116,6 +117,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
                                                                               scenario_.houseIds());
   dds::Writer<ControlPlanPubSubType> plan_out(participant, "ControlPlan");
   dds::HouseWriter<DispatchSignalPubSubType> dispatch_out(houses.ofHouse(), "DispatchSignal", scenario_.houseIds());
+  dds::Writer<DispatchLogPubSubType> dispatch_log_out(participant, "DispatchLog");  // the recorder's copy
   dds::StepDoneWriter done_out(participant, me);
 
   // The checkpoint after each plan: the step and the policy's state. A restart goes on
@@ -221,6 +223,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       log_->info("step {}: the plan is not taken yet; sending it again", k);
       plan_out.write(*last_plan);
       for (const auto& d : last_dispatch) dispatch_out.write(d);
+      for (const auto& chunk : dds::packDispatchLog(k, last_dispatch)) dispatch_log_out.write(chunk);
       last_sent = steady_clock::now();
     }
     if (clock->phase() != 3 || planned >= k) continue;
@@ -314,6 +317,7 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       dispatch_out.write(d);
       last_dispatch.push_back(d);
     }
+    for (const auto& chunk : dds::packDispatchLog(k, last_dispatch)) dispatch_log_out.write(chunk);
     log_->info("step {} {}: {} switch commands, {} houses served, solve {:.3f} s, inputs after {:.0f} ms, "
                "published after {:.0f} ms{}",
                k, formatClock(snapshot.time_s), plan.close_switches.size(), plan.served_houses.size(), plan.solve_s,

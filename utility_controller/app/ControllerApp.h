@@ -1,7 +1,8 @@
 #pragma once
 // The utility_controller process: at phase 3 of every step it gathers the houses'
 // flexibility ranges (validated; invalid ones rejected and logged), asks its policy for
-// a plan, and publishes the ControlPlan and one DispatchSignal per house.
+// a plan, and publishes the ControlPlan, one DispatchSignal per house and, for grid_sim's
+// recorder, their copy in DispatchLog chunks.
 #include <spdlog/logger.h>
 
 #include <atomic>

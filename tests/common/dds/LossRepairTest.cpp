@@ -29,7 +29,7 @@
 using namespace std::chrono;
 
 namespace {
-constexpr int kDomain = 181;
+constexpr int kDomain = 137;
 const std::string kQos = "data/dds/gei_qos.xml";
 // Every barrier deadline of the default scenario is at least this long (phase_deadline_s).
 constexpr auto kBarrierDeadline = seconds(60);

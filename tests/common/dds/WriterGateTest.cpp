@@ -15,7 +15,7 @@ using namespace std::chrono;
 using Plan = gei::msg::ControlPlanPubSubType;
 
 namespace {
-constexpr int kDomain = 185;
+constexpr int kDomain = 136;
 const std::string kQos = "data/dds/gei_qos.xml";
 
 template <class Pred>
