@@ -54,7 +54,11 @@ class Browser:
                f"--remote-debugging-port={self.port}", f"--user-data-dir={self.profile}",
                f"--window-size={width},{height}", "about:blank"]
         self.log = open(os.path.join(self.profile, "chromium.log"), "w")
-        self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT)
+        # Chromium's own scratch folders (org.chromium.Chromium.*) go to TMPDIR: inside the
+        # profile, so that close() removes them with it.
+        scratch = os.path.join(self.profile, "tmp")
+        os.mkdir(scratch)
+        self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT, env={**os.environ, "TMPDIR": scratch})
         self.ws = None
         self.next_id = 0
         deadline = time.time() + timeout_s
