@@ -164,6 +164,8 @@ else
   [[ -n "$subnet" ]] || die "no free /24 in 10.213.0.0-10.250.0.0 on this machine; pass --subnet"
 fi
 addr_of() { echo "$subnet.$(( $1 + 1 ))"; }
+# The same without a $(...) per house (each forks the shell: at 340 houses, seconds).
+node_addr=(); for (( k = 0; k < nodes; k++ )); do node_addr[k]="$subnet.$(( k + 1 ))"; done
 
 fail() { echo "multinode.sh: $*" >&2; exit 1; }
 ip -n "$br_ns" link add br0 type bridge || fail "cannot make a bridge in $br_ns"
@@ -205,7 +207,7 @@ for h in $houses; do
   node_of[$h]=$(( 1 + i % (nodes - 1) ))
   i=$((i + 1))
 done
-{ echo "house,node,address"; for h in $houses; do echo "$h,${node_of[$h]},$(addr_of "${node_of[$h]}")"; done; } > "$out/node_map.csv"
+{ echo "house,node,address"; for h in $houses; do echo "$h,${node_of[$h]},${node_addr[${node_of[$h]}]}"; done; } > "$out/node_map.csv"
 
 # Unicast discovery (always with --secure): fixed ports (launch_scripts/lib/unicast_layout.sh),
 # the hubs' participants on node 0 and each house's on its node; houses are grouped node by
@@ -218,14 +220,14 @@ if [[ "$discovery" == unicast ]]; then
   source "$root/launch_scripts/lib/unicast_layout.sh"
   entries=()
   for k in $(seq 1 $((nodes - 1))); do
-    for h in $houses; do [[ "${node_of[$h]}" == "$k" ]] && entries+=("$h=$(addr_of "$k")"); done
+    for h in $houses; do [[ "${node_of[$h]}" == "$k" ]] && entries+=("$h=${node_addr[k]}"); done
   done
   unicast_layout "$domain" "$(addr_of 0)" "${entries[@]}" || die "the unicast layout does not fit (see above)"
 fi
 start() {  # node, name, dir, command...  (a restart repeats them, with --resume)
-  cmd_of[$2]="$(printf '%q ' "$@")"
+  printf -v "cmd_of[$2]" '%q ' "$@"
   local k="$1" name="$2" dir="$3"; shift 3
-  mkdir -p "$dir/logs"
+  [[ -d "$dir/logs" ]] || mkdir -p "$dir/logs"
   local how=(GEI_DISCOVERY_SERVER="$ds")
   if [[ "$discovery" == unicast ]]; then
     how=(GEI_DDS_PEERS="${layout_peers[$name]}" GEI_DDS_PARTICIPANT_ID="${layout_id[$name]}"
@@ -240,8 +242,10 @@ start() {  # node, name, dir, command...  (a restart repeats them, with --resume
     fi
     how+=(GEI_SECURITY_DIR="$sec")
   fi
-  ip netns exec "$(ns_of "$k")" env "${how[@]}" GEI_DDS_INTERFACE="$(addr_of "$k")" \
-    "$@" > "$dir/logs/$name.out" 2>&1 &
+  # nsenter joins the node's network namespace only and execs the command (its PID is
+  # $!): cheaper than `ip netns exec` + env, which remount /sys and exec twice more.
+  ( export "${how[@]}" GEI_DDS_INTERFACE="${node_addr[k]}"
+    exec nsenter --net="/run/netns/gei${tag}-n$k" "$@" ) > "$dir/logs/$name.out" 2>&1 &
   pids+=($!)
   pid_name[$!]="$name"
   pid_out[$!]="$dir/logs/$name.out"
@@ -269,7 +273,9 @@ gs_pid=${pids[-1]}
 start 0 utility "$out" "$bin/utility_controller" run "${common[@]}" --out "$out" ${controller:+--controller "$controller"} "${utility_opts[@]}" $(crash_opt utility)
 for h in $houses; do
   k=${node_of[$h]}
-  start "$k" "house_$h" "$out/nodes/$k" "$bin/gei_agent" run "${common[@]}" --out "$out/nodes/$k" --house "$h" $(crash_opt "house_$h")
+  house_crash=()
+  [[ -n "${kill_step[house_$h]+x}" ]] && house_crash=($(crash_opt "house_$h"))
+  start "$k" "house_$h" "$out/nodes/$k" "$bin/gei_agent" run "${common[@]}" --out "$out/nodes/$k" --house "$h" "${house_crash[@]}"
 done
 echo "multinode: $nodes nodes on $subnet.0/24 (namespaces gei${tag}-*), grid_sim and utility on node 0, $(wc -w <<< "$houses") houses on nodes 1..$((nodes - 1)); results in $out"
 

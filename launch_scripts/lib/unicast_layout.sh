@@ -23,18 +23,20 @@ unicast_layout() {
   local per="${GEI_DDS_HOUSES_PER_GROUP:-10}"
   [[ "$per" =~ ^[1-9][0-9]*$ ]] || { echo "GEI_DDS_HOUSES_PER_GROUP='$per': expected a positive integer" >&2; return 2; }
   local groups=$(( ($# + per - 1) / per )) first i=0 g h addr id entry
-  layout_port() { echo $(( 7400 + 250 * domain + 10 + 2 * $1 )); }
+  # Participant id i listens on port0 + 2 i (arithmetic, not a function: a $(...) per
+  # house forks the shell, which at 340 houses cost seconds of start-up).
+  local port0=$(( 7400 + 250 * domain + 10 ))
   # The fixed ports must lie outside the ephemeral range, where any socket may take them
   # first (Fast DDS then listens elsewhere and some pairs never match).
   local lo hi
   if read -r lo hi < /proc/sys/net/ipv4/ip_local_port_range 2>/dev/null &&
-     (( $(layout_port 119) + 1 >= lo && $(layout_port 0) <= hi )); then
-    echo "domain $domain: unicast discovery listens on ports $(layout_port 0)-$(( $(layout_port 119) + 1 )), inside this machine's ephemeral port range $lo-$hi (net.ipv4.ip_local_port_range): use a domain id from 0 to $(( (lo - 7650) / 250 ))" >&2
+     (( port0 + 2 * 119 + 1 >= lo && port0 <= hi )); then
+    echo "domain $domain: unicast discovery listens on ports $port0-$(( port0 + 2 * 119 + 1 )), inside this machine's ephemeral port range $lo-$hi (net.ipv4.ip_local_port_range): use a domain id from 0 to $(( (lo - 7650) / 250 ))" >&2
     return 2
   fi
   declare -gA layout_id=() layout_peers=() layout_groups=()
-  layout_id[grid_sim]=0; layout_peers[grid_sim]="$hub:$(layout_port 1),$hub:$(layout_port 119)"
-  layout_id[utility]=1; layout_peers[utility]="$hub:$(layout_port 0),$hub:$(layout_port 119)"
+  layout_id[grid_sim]=0; layout_peers[grid_sim]="$hub:$(( port0 + 2 )),$hub:$(( port0 + 2 * 119 ))"
+  layout_id[utility]=1; layout_peers[utility]="$hub:$port0,$hub:$(( port0 + 2 * 119 ))"
   local -A next_id=()
   local -a members=() member_peers=()
   for entry in "$@"; do
@@ -44,13 +46,13 @@ unicast_layout() {
     (( id <= 118 )) || { echo "more than $(( 118 - first + 1 )) houses on $addr: RTPS participant ids run out (id 119 is the dashboard's; use more nodes or a larger GEI_DDS_HOUSES_PER_GROUP)" >&2; return 2; }
     g=$(( i / per ))
     layout_id[house_$h]=$id
-    layout_peers[house_$h]="$hub:$(layout_port $(( 2 + 2 * g ))),$hub:$(layout_port $(( 3 + 2 * g )))"
+    layout_peers[house_$h]="$hub:$(( port0 + 2 * (2 + 2 * g) )),$hub:$(( port0 + 2 * (3 + 2 * g) ))"
     members[g]+="${members[g]:+,}$h"
-    member_peers[g]+="${member_peers[g]:+,}$addr:$(layout_port "$id")"
+    member_peers[g]+="${member_peers[g]:+,}$addr:$(( port0 + 2 * id ))"
     i=$(( i + 1 ))
   done
   for (( g = 0; g < groups; g++ )); do
-    layout_groups[grid_sim]+="${layout_groups[grid_sim]:+;}$(( 2 + 2 * g ))/${members[g]}/${member_peers[g]},$hub:$(layout_port $(( 3 + 2 * g )))"
-    layout_groups[utility]+="${layout_groups[utility]:+;}$(( 3 + 2 * g ))/${members[g]}/${member_peers[g]},$hub:$(layout_port $(( 2 + 2 * g )))"
+    layout_groups[grid_sim]+="${layout_groups[grid_sim]:+;}$(( 2 + 2 * g ))/${members[g]}/${member_peers[g]},$hub:$(( port0 + 2 * (3 + 2 * g) ))"
+    layout_groups[utility]+="${layout_groups[utility]:+;}$(( 3 + 2 * g ))/${members[g]}/${member_peers[g]},$hub:$(( port0 + 2 * (2 + 2 * g) ))"
   done
 }
