@@ -111,7 +111,7 @@ def recorded_rows(run_dir, multinode_dir):
     if m_path and m_path.exists():
         s = json.loads(m_path.read_text())
         rows.append(("default run over 4 namespace nodes, secured: restored load, start-up",
-                     f"{s['restored_load_kwh']:.1f} kWh, {s['timing']['startup_s']:.1f} s", None, when(m_path), cmd))
+                     f"{s['restored_load_kwh']:.1f} kWh, {s['timing'].get('startup_since_launch_s', s['timing']['startup_s']):.1f} s", None, when(m_path), cmd))
     else:
         rows.append(("default run over 4 namespace nodes", "no recorded run (pass --multinode-run DIR)", None, "-", cmd))
     sweep = ROOT / "docs/sweep.csv"

@@ -131,7 +131,8 @@ def report(rc, wall, s, rss_kb, n, out, secure):
     steps = s["steps"]
     ph = s["timing"]["phase_wall_s"]
     print(f"  processes: {n} (grid_sim, utility, {s['houses']} houses)" + ("" if secure else " + discovery server"))
-    print(f"  all participants matched and ready: {s['timing']['startup_s']:.2f} s")
+    print(f"  all participants matched and ready: {s['timing']['startup_since_launch_s']:.2f} s after grid_sim's launch "
+          f"({s['timing']['startup_s']:.2f} s after its own set-up)")
     for name in ("ranges", "plan", "operation"):
         print(f"  phase '{name}': {1000 * ph[name] / steps:.1f} ms per step (barrier round trip)")
     t = s["timing"]

@@ -118,7 +118,9 @@ def main():
             else:
                 ph = s["timing"]["phase_wall_s"]
                 per = ", ".join(f"{name} {1000 * ph[name] / s['steps']:.0f} ms" for name in ("ranges", "plan", "operation"))
-                print(f"  passive houses, greedy: start-up {s['timing']['startup_s']:.1f} s; per phase and step: {per}; "
+                t = s["timing"]
+                print(f"  passive houses, greedy: start-up {t['startup_since_launch_s']:.1f} s from grid_sim's launch "
+                      f"({t['startup_s']:.1f} s after its own set-up); per phase and step: {per}; "
                       f"{n} processes, PSS {pss / 1024 / 1024:.2f} GiB; wall {wall:.0f} s; absent {len(s['absent_houses'])}")
         if a.only in (None, "mpc"):
             sc = scenario(k, out, [(r"^gei_penetration_pct: .*$", "gei_penetration_pct: 100"), (r"^controller: .*$", "controller: mpc")])
@@ -136,7 +138,7 @@ def main():
             mpc = s.get("mpc", {})
             hs = sorted(cpu.values())
             per_step = statistics.median(hs) / s["steps"] * 1000 if hs else float("nan")
-            print(f"  100 % GEI, MPC: start-up {s['timing']['startup_s']:.1f} s; {size}per step median {mpc.get('median_s', float('nan')):.1f} s, "
+            print(f"  100 % GEI, MPC: start-up {s['timing']['startup_since_launch_s']:.1f} s; {size}per step median {mpc.get('median_s', float('nan')):.1f} s, "
                   f"max {mpc.get('max_s', float('nan')):.1f} s; house CPU {per_step:.0f} ms per step (median); "
                   f"{n} processes, PSS {pss / 1024 / 1024:.2f} GiB; wall {wall:.0f} s; restored {s['restored_load_kwh']:.1f} kWh; "
                   f"violations {s['limit_violations']['total']}; absent {len(s['absent_houses'])}")

@@ -34,6 +34,11 @@ namespace {
 std::string houseName(int id) { return "house_" + std::to_string(id); }
 const std::string kUtility = "utility";
 
+// This process's start (static initialization): start-up is also counted from here, since
+// its own participants and endpoints (one participant per group of houses with unicast
+// discovery) take seconds at scale, while the houses are starting too.
+const auto kProcessStart = steady_clock::now();
+
 // A resumed grid_sim joins once the dead one's participant lease (10 s) has run out.
 constexpr double kResumeWaitS = 12;
 
@@ -301,7 +306,9 @@ class FeederRun {
     const auto t_start = steady_clock::now();
     if (!await(-1, 0, everyone, lockstep::Completion::kStepDone, s_.runtime.startup_deadline_s)) return Stage::kStopped;
     st_.startup_s = duration<double>(steady_clock::now() - t_start).count();
-    log_.info("all participants ready after {:.2f} s ({} absent)", st_.startup_s, st_.absent.size());
+    st_.startup_since_launch_s = duration<double>(steady_clock::now() - kProcessStart).count();
+    log_.info("all participants ready after {:.2f} s, {:.2f} s after grid_sim started ({} absent)", st_.startup_s,
+              st_.startup_since_launch_s, st_.absent.size());
     return s_.steps() > 0 ? Stage::kBeginStep : Stage::kFinish;
   }
 
@@ -713,6 +720,7 @@ class FeederRun {
     // Wall-clock figures (not reproducible run to run) are kept together under "timing".
     const auto& phase_s = st_.phase_s;
     x["timing"] = {{"startup_s", st_.startup_s},
+                   {"startup_since_launch_s", st_.startup_since_launch_s},
                    {"phase_wall_s", {{"ranges", phase_s[2]}, {"plan", phase_s[3]}, {"operation", phase_s[4]}}},
                    {"physics_s", st_.physics_s},
                    {"steps_wall_s", st_.steps_wall_s},

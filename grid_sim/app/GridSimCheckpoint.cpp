@@ -67,6 +67,7 @@ PhysicsSummary physicsSummaryFrom(const json& j) {
 
 json runJson(const RunState& r) {
   return {{"completed_step", r.completed_step}, {"run_id", r.run_id}, {"startup_s", r.startup_s},
+          {"startup_since_launch_s", r.startup_since_launch_s},
           {"absent", r.absent}, {"last_p_kw", r.last_p_kw}, {"last_hello", r.last_hello},
           {"utility_alive", r.utility_alive}, {"f_shift", r.f_shift}, {"planned_p_kw", withNan(r.planned_p_kw)},
           {"stated_mismatch_kw", withNan(r.stated_mismatch_kw)},
@@ -85,6 +86,7 @@ RunState runFrom(const json& j) {
   j.at("completed_step").get_to(r.completed_step);
   j.at("run_id").get_to(r.run_id);
   j.at("startup_s").get_to(r.startup_s);
+  j.at("startup_since_launch_s").get_to(r.startup_since_launch_s);
   j.at("absent").get_to(r.absent);
   j.at("last_p_kw").get_to(r.last_p_kw);
   j.at("last_hello").get_to(r.last_hello);

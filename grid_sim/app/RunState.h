@@ -74,7 +74,8 @@ struct PhysicsSummary {
 struct RunState {
   int completed_step = -1;  // the last step recorded
   std::uint64_t run_id = 0;
-  double startup_s = 0;
+  double startup_s = 0;          // from waiting for the participants (after its own set-up)
+  double startup_since_launch_s = 0;  // from this process's start (launchers start it first)
   std::set<int> absent;             // houses declared missing at a barrier deadline
   std::map<int, double> last_p_kw;  // each house's last reading, for the energy an absence cost
   std::map<std::string, std::string> last_hello;  // each participant's last "ready" note
