@@ -12,6 +12,7 @@ build/multinode_default_run, the test suite's, secured over 4 nodes). A figure w
 no recorded run says so. The machine is shared: compare the load column before figures.
 """
 import argparse
+import ast
 import csv
 import datetime
 import json
@@ -119,8 +120,11 @@ def recorded_rows(run_dir, multinode_dir):
         runs = list(csv.DictReader(sweep.open()))
         mpc_runs = [r for r in runs if r.get("controller", "mpc") == "mpc"]
         medians = [float(r["mpc_time_s"]) for r in mpc_runs if r.get("mpc_time_s")]
-        value = f"{len(runs)} runs" + (f"; MPC median per step {min(medians):.1f}-{max(medians):.1f} s" if medians else "")
-        rows.append(("GEI penetration sweep (docs/sweep.csv)", value, None, when(sweep),
+        maxima = [float(r["mpc_max_s"]) for r in mpc_runs if r.get("mpc_max_s")]
+        violations = sum(ast.literal_eval(r["limit_violations"]).get("total", 0) for r in runs if r.get("limit_violations"))
+        value = f"{len(runs)} runs, {violations}" + (
+            f"; {min(medians):.1f}-{max(medians):.1f} / {max(maxima):.1f} s" if medians and maxima else "")
+        rows.append(("GEI penetration sweep (docs/sweep.csv): violations, MPC per step median / max", value, None, when(sweep),
                      "launch_scripts/sweep.sh --penetrations 15,40,70,100 --seeds 1,2,3,4,5 --out DIR"))
     return rows
 
