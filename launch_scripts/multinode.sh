@@ -271,6 +271,15 @@ common=(--scenario "$scenario" --domain "$domain")
 start 0 grid_sim "$out" "$bin/grid_sim" run "${common[@]}" --out "$out" $(crash_opt grid_sim)
 gs_pid=${pids[-1]}
 start 0 utility "$out" "$bin/utility_controller" run "${common[@]}" --out "$out" ${controller:+--controller "$controller"} "${utility_opts[@]}" $(crash_opt utility)
+# The hubs make their participants and endpoints before the houses start: started together,
+# 340 house processes took the CPU and grid_sim's own set-up took 12-25 s of the start-up.
+ut_pid=${pids[-1]}
+hubs_until=$(( SECONDS + 60 ))
+until grep -qs "waiting for" "$out/logs/grid_sim.log" && grep -qs "DDS:" "$out/logs/utility.log"; do
+  kill -0 "$gs_pid" 2>/dev/null && kill -0 "$ut_pid" 2>/dev/null || break  # its exit is reported below
+  (( SECONDS < hubs_until )) || { echo "multinode: grid_sim or the utility not set up after 60 s; starting the houses anyway" >&2; break; }
+  sleep 0.1
+done
 for h in $houses; do
   k=${node_of[$h]}
   house_crash=()
