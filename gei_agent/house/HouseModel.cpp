@@ -72,17 +72,29 @@ double smoothDischargeKw(double battery_kw) { return 0.5 * (smoothAbs(battery_kw
 // Rule_temperature_limit (setpoint), the comfort band on the room, Rule_E_LIMIT,
 // Rule_charge_max / Rule_discharge_max (see addRuleChargeDischarge), and the factors of
 // Rule_PV and Rule_load in [0.5, 1].
-static void addVariables(HouseProblem& hp, const HouseParams& p) {
+// The house's own forecast error (ForecastErrorSpec: load and PV) is kept inside the
+// battery's power limits in every plan: the plant trims the battery to hold the meter at the
+// dispatch (trimBatteryToMeter), and a battery planned at its limit absorbs a load below the
+// forecast but not one above, an error that adds up over an island (docs/frequency.md).
+static double trackingReserveKw(const HorizonInputs& in, int j0) {
+  const ForecastErrorSpec err;
+  const auto j = static_cast<std::size_t>(j0);
+  return err.load_frac * in.load_kw[j] + err.pv_frac * in.pv_kw[j];
+}
+
+static void addVariables(HouseProblem& hp, const HouseParams& p, const HorizonInputs& in) {
   NlpModel& m = hp.model;
   const double d = kBatterySmoothingKw;
   for (int j0 = 0; j0 < hp.layout.n; ++j0) {
+    const double reserve = trackingReserveKw(in, j0);
     for (int i = 0; i < 4; ++i) m.addVar(tag("T_wall", i, j0), -30.0, 90.0);
     m.addVar(tag("T_room", j0), p.comfort_min_c, p.comfort_max_c);
     m.addVar(tag("T_hvac", j0), p.hvac_setpoint_min_c, p.hvac_setpoint_max_c);
     // Cooling only: heat flow into the room is negative, at most the rated heat flow.
     m.addVar(tag("Q_hvac", j0), -p.hvac_rated_heat_kw, 0.0);
     m.addVar(tag("P_hvac", j0), 0.0, p.hvac_rated_kw);
-    m.addVar(tag("P_bes", j0), -(p.battery_discharge_max_kw - d), p.battery_charge_max_kw - d);
+    m.addVar(tag("P_bes", j0), -std::max(0.0, p.battery_discharge_max_kw - d - reserve),
+             std::max(0.0, p.battery_charge_max_kw - d - reserve));
     m.addVar(tag("E_bes", j0), p.battery_soc_min_frac * p.battery_capacity_kwh,
              p.battery_soc_max_frac * p.battery_capacity_kwh);
     m.addVar(tag("x_pv", j0), 0.5, 1.0);
@@ -196,11 +208,14 @@ void addRuleE(HouseProblem& hp, const HouseParams& p, const HouseState& s0, cons
 /// approximation, stricter only when the battery swaps between charging and discharging).
 /// The split form (differences of the smoothed |P_b|, curvature ~1/delta) made Ipopt stall
 /// at the iteration limit on about a quarter of the lower-bound solves.
-void addRuleChargeDischargeRateMax(HouseProblem& hp, const HouseParams& p, const HouseState& s0) {
+void addRuleChargeDischargeRateMax(HouseProblem& hp, const HouseParams& p, const HouseState& s0,
+                                   const HorizonInputs& in) {
   NlpModel& m = hp.model;
   const HouseLayout& L = hp.layout;
-  const double ramp_kw = p.battery_ramp_kw_per_step;
   for (int j0 = 0; j0 < L.n; ++j0) {
+    // The interval operated now keeps the tracking reserve inside the ramp from the battery's
+    // actual power too (later intervals are planned again from theirs).
+    const double ramp_kw = std::max(0.0, p.battery_ramp_kw_per_step - (j0 == 0 ? trackingReserveKw(in, 0) : 0.0));
     const double prev_kw = j0 == 0 ? s0.battery_charge_kw - s0.battery_discharge_kw : 0.0;
     const int r = m.addRow(tag("Rule_charge_discharge_rate_max", j0), -ramp_kw + prev_kw, ramp_kw + prev_kw);
     m.lin.push_back({r, L.var(j0, HouseLayout::kBatteryKw), 1.0});
@@ -257,12 +272,12 @@ HouseProblem buildHouseProblem(const HouseParams& p, const HouseState& s0, const
   HouseProblem hp;
   hp.layout.n = in.size();
   hp.model.smooth_delta = kBatterySmoothingKw;
-  addVariables(hp, p);
+  addVariables(hp, p, in);
   addWallThermalBalance(hp, p, s0, in);
   addRuleThermalBalanceD(hp, p, s0, in);
   addPowerOfHvac(hp, p);
   addRuleE(hp, p, s0, in);
-  addRuleChargeDischargeRateMax(hp, p, s0);
+  addRuleChargeDischargeRateMax(hp, p, s0, in);
   addLgeiPower(hp, in);
   if (objective == HouseObjective::kTrack && (ref_kw == nullptr || ref_kw->size() != in.temp_out_c.size())) {
     objective = HouseObjective::kLowerBound;  // callers validate; never index out of range

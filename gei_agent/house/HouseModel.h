@@ -87,7 +87,8 @@ void addWallThermalBalance(HouseProblem& hp, const HouseParams& p, const HouseSt
 void addRuleThermalBalanceD(HouseProblem& hp, const HouseParams& p, const HouseState& s0, const HorizonInputs& in);
 void addPowerOfHvac(HouseProblem& hp, const HouseParams& p);
 void addRuleE(HouseProblem& hp, const HouseParams& p, const HouseState& s0, const HorizonInputs& in);
-void addRuleChargeDischargeRateMax(HouseProblem& hp, const HouseParams& p, const HouseState& s0);
+void addRuleChargeDischargeRateMax(HouseProblem& hp, const HouseParams& p, const HouseState& s0,
+                                   const HorizonInputs& in);
 void addLgeiPower(HouseProblem& hp, const HorizonInputs& in);
 void addObjective(HouseProblem& hp, HouseObjective objective, const std::vector<double>* ref_kw,
                   double setpoint_mid_c);

@@ -148,6 +148,31 @@ TEST(house_track, TheBatteryHoldsTheMeterAtTheDispatchDespiteForecastError) {
   }
 }
 
+// At either bound of its range (where the MPC often dispatches it) the house still holds its
+// meter at the dispatch whatever its forecast error: every plan keeps that error inside the
+// battery's power and ramp limits. Without the reserve, a battery planned at its discharge
+// limit absorbs a load below the forecast but not one above (one-sided: it adds up over an
+// island, docs/frequency.md).
+TEST(house_track, AtEitherBoundOfItsRangeTheMeterHoldsTheDispatch) {
+  int cases = 0;
+  for (int id = 1; id <= 40; ++id) {
+    for (const gei::SimSeconds t : {10 * 3600, 12 * 3600}) {
+      for (int which = 0; which < 2; ++which) {
+        GeiHouse h(drawHouseParams(11, id), day(), 11);
+        const FlexRange r = h.estimateRange(t);
+        if (r.source != RangeSource::kSolved) continue;
+        std::vector<double> ref = which == 0 ? r.lower_kw : r.upper_kw;
+        const MeterSample m = h.operate(t, true, &ref);
+        ASSERT_EQ(m.log.mode, "track");
+        EXPECT_NEAR(m.p_kw, ref[0], 1e-6) << "house " << id << " at " << t / 3600 << ":00, "
+                                          << (which == 0 ? "lower" : "upper") << " bound";
+        ++cases;
+      }
+    }
+  }
+  EXPECT_GE(cases, 150);
+}
+
 TEST(house_agent, StandaloneUntilEnergizedAt10ThenTracks) {
   GeiHouse h(drawHouseParams(11, 38), day(), 11);
   const std::string log_path = "/tmp/house_agent_test_log.csv";
