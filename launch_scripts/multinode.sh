@@ -163,7 +163,6 @@ else
   for b in $(seq 213 250); do in_use "10.$b.0" || { subnet="10.$b.0"; break; }; done
   [[ -n "$subnet" ]] || die "no free /24 in 10.213.0.0-10.250.0.0 on this machine; pass --subnet"
 fi
-addr_of() { echo "$subnet.$(( $1 + 1 ))"; }
 # The same without a $(...) per house (each forks the shell: at 340 houses, seconds).
 node_addr=(); for (( k = 0; k < nodes; k++ )); do node_addr[k]="$subnet.$(( k + 1 ))"; done
 
@@ -177,7 +176,7 @@ for k in $(seq 0 $((nodes - 1))); do
   ip -n "$br_ns" link add "vb$k" type veth peer name eth0 netns "$ns" || fail "cannot make the link of node $k"
   ip -n "$br_ns" link set "vb$k" master br0 up
   links_made=$((k + 1))
-  ip -n "$ns" addr add "$(addr_of "$k")/24" dev eth0
+  ip -n "$ns" addr add "${node_addr[k]}/24" dev eth0
   ip -n "$ns" link set eth0 up
   ip -n "$ns" link set lo up
 done
@@ -185,7 +184,7 @@ done
 houses=$("$bin/grid_sim" houses --scenario "$scenario") || exit 2
 domain=$(( (tag % 80) + 20 ))
 ds_port=$(( 11811 + domain ))
-ds="$(addr_of 0):$ds_port"
+ds="${node_addr[0]}:$ds_port"
 
 # House -> node: the map first, then the rest evenly over 1..N-1.
 declare -A node_of=()
@@ -222,7 +221,7 @@ if [[ "$discovery" == unicast ]]; then
   for k in $(seq 1 $((nodes - 1))); do
     for h in $houses; do [[ "${node_of[$h]}" == "$k" ]] && entries+=("$h=${node_addr[k]}"); done
   done
-  unicast_layout "$domain" "$(addr_of 0)" "${entries[@]}" || die "the unicast layout does not fit (see above)"
+  unicast_layout "$domain" "${node_addr[0]}" "${entries[@]}" || die "the unicast layout does not fit (see above)"
 fi
 start() {  # node, name, dir, command...  (a restart repeats them, with --resume)
   printf -v "cmd_of[$2]" '%q ' "$@"
@@ -261,7 +260,7 @@ fi
 ds_pid=""
 if [[ "$discovery" == server ]]; then
   # The server binary itself (not the python wrapper), so that its PID is the process.
-  ip netns exec "$(ns_of 0)" fast-discovery-server -i 0 -l "$(addr_of 0)" -p "$ds_port" > "$out/logs/discovery_server.out" 2>&1 &
+  ip netns exec "$(ns_of 0)" fast-discovery-server -i 0 -l "${node_addr[0]}" -p "$ds_port" > "$out/logs/discovery_server.out" 2>&1 &
   ds_pid=$!
   pids+=($ds_pid)
   pid_name[$ds_pid]=discovery_server

@@ -209,9 +209,13 @@ class FeederRun {
         barrier_.sample(houseName(r.house_id()), r.step(), 2);
       }
     for (auto& chunk : bus_.dispatch_log_in.takeAll())
-      if (chunk.step() >= current_step_)
+      if (chunk.step() >= current_step_) {
+        auto& rec = record(chunk.step());
+        rec.dispatch_chunks.insert(chunk.chunk());
+        rec.dispatch_chunks_expected = chunk.chunks();
         for (auto& d : dds::unpackDispatchLog(chunk))
-          if (s_.house(d.house_id()) != nullptr) record(d.step()).dispatch[d.house_id()] = d;
+          if (s_.house(d.house_id()) != nullptr) rec.dispatch[d.house_id()] = d;
+      }
   }
 
   std::vector<std::string> liveHouses() const {
@@ -587,9 +591,12 @@ class FeederRun {
       pump();
       size_t expected_ranges = 0;
       for (const auto& h : s_.houses) expected_ranges += st_.absent.count(h.id) ? 0 : 1;
-      if (rec.ranges.size() >= expected_ranges && (!st_.utility_alive || rec.dispatch.size() >= s_.houses.size())) break;
+      if (rec.ranges.size() >= expected_ranges && (!st_.utility_alive || rec.dispatchComplete())) break;
       bus_.bell.waitFor(1, steady_clock::now() + milliseconds(20));
     }
+    if (st_.utility_alive && !rec.dispatchComplete())
+      log_.warn("step {}: DispatchSignal.csv lacks dispatches: {} of {} DispatchLog chunks arrived", k + 1,
+                rec.dispatch_chunks.size(), std::max(rec.dispatch_chunks_expected, 1));
     recorder_->record(rec);
     recorder_->recordHouses(rec, gei_houses_, w_.served);
     publishEvents(rec);

@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,11 @@ struct StepRecord {
   std::map<int, gei::msg::MeterStatus> status;
   std::map<int, gei::msg::FlexibilityRange> ranges;
   std::map<int, gei::msg::DispatchSignal> dispatch;
+  std::set<int> dispatch_chunks;     // DispatchLog chunks received
+  int dispatch_chunks_expected = -1;  // as their senders say; -1 before the first
+  bool dispatchComplete() const {
+    return dispatch_chunks_expected >= 0 && static_cast<int>(dispatch_chunks.size()) >= dispatch_chunks_expected;
+  }
   std::map<int, gei::msg::MeterReading> meter;
   std::optional<gei::msg::ControlPlan> plan;
   std::vector<gei::msg::StepDone> done;
