@@ -83,6 +83,13 @@ GeiHouse::Solved GeiHouse::solve(HouseObjective obj, const HorizonInputs& in, co
   return s;
 }
 
+bool GeiHouse::fitsNow(const HousePlan& plan, const HorizonInputs& in) const {
+  if (plan.net_kw.size() != static_cast<std::size_t>(in.size())) return false;
+  const HouseProblem hp = buildHouseProblem(p_, state_, in, HouseObjective::kLowerBound, nullptr);
+  const std::vector<double> x = startPoint(hp, p_, state_, in, &plan);
+  return NlpEval(hp.model).maxViolation(x.data()) <= 1e-3;
+}
+
 FlexRange GeiHouse::estimateRange(SimSeconds t_k) {
   const auto t0 = std::chrono::steady_clock::now();
   const HorizonInputs in = forecast(t_k);
@@ -120,19 +127,19 @@ FlexRange GeiHouse::estimateRange(SimSeconds t_k) {
     out.lower_kw = out.lower_plan.net_kw;
     // Solver tolerance can leave lower a hair above upper; never publish that.
     for (std::size_t s = 0; s < out.upper_kw.size(); ++s) out.lower_kw[s] = std::min(out.lower_kw[s], out.upper_kw[s]);
-  } else if (have_range_ && last_range_.t_k + cfg_.dt_s == t_k && !last_range_.lower_kw.empty()) {
+  } else if (have_range_ && last_range_.t_k + cfg_.dt_s == t_k && !last_range_.lower_plan.net_kw.empty() &&
+             !last_range_.upper_plan.net_kw.empty()) {
+    // The previous range's trajectories shifted and replayed through the plant from the
+    // state now: what following them would really meter (a battery trimmed onto its floor
+    // does not discharge as the shifted plan says).
     out.source = RangeSource::kPreviousShifted;
     out.message = why;
-    out.lower_plan = shiftPlan(last_range_.lower_plan);
-    out.upper_plan = shiftPlan(last_range_.upper_plan);
+    out.lower_plan = replayPlan(p_, state_, in, shiftPlan(last_range_.lower_plan));
+    out.upper_plan = replayPlan(p_, state_, in, shiftPlan(last_range_.upper_plan));
     out.lower_kw = out.lower_plan.net_kw;
     out.upper_kw = out.upper_plan.net_kw;
-    if (out.lower_kw.empty()) {
-      out.lower_kw = last_range_.lower_kw;
-      out.upper_kw = last_range_.upper_kw;
-      std::rotate(out.lower_kw.begin(), out.lower_kw.begin() + 1, out.lower_kw.end());
-      std::rotate(out.upper_kw.begin(), out.upper_kw.begin() + 1, out.upper_kw.end());
-    }
+    for (std::size_t s = 0; s < out.lower_kw.size() && s < out.upper_kw.size(); ++s)
+      if (out.lower_kw[s] > out.upper_kw[s]) std::swap(out.lower_kw[s], out.upper_kw[s]);
   } else {
     out.source = RangeSource::kPassive;
     out.message = why;
@@ -274,12 +281,7 @@ MeterSample GeiHouse::operate(SimSeconds t_k, bool served, const std::vector<dou
   } else {
     // Fallback: the previous plan shifted if it still fits the current state and
     // forecast, else the safe controller.
-    bool shifted_ok = false;
-    if (have_op_plan_) {
-      const HouseProblem hp = buildHouseProblem(p_, state_, in, HouseObjective::kLowerBound, nullptr);
-      const std::vector<double> x = startPoint(hp, p_, state_, in, &guess);
-      shifted_ok = NlpEval(hp.model).maxViolation(x.data()) <= 1e-3;
-    }
+    const bool shifted_ok = have_op_plan_ && fitsNow(guess, in);
     out.plan = shifted_ok ? guess : safePlan(p_, state_, in);
     out.source = shifted_ok ? OpSource::kPreviousShifted : OpSource::kSafeController;
   }

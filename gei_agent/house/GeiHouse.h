@@ -107,6 +107,9 @@ class GeiHouse {
     std::string message;
   };
   // warm: the previous primal-dual point of this problem (updated on success).
+  // Whether a plan (a previous one shifted) still meets every constraint from the current
+  // state under this forecast: a fallback that does not is never published or applied.
+  bool fitsNow(const HousePlan& plan, const HorizonInputs& in) const;
   Solved solve(HouseObjective obj, const HorizonInputs& in, const std::vector<double>* ref, const HousePlan* guess,
                NlpPoint* warm);
 

@@ -19,6 +19,15 @@ double smoothAbs(double x) { return std::sqrt(x * x + kBatterySmoothingKw * kBat
 
 }  // namespace
 
+BatteryEnergyRoom batteryEnergyRoom(const HouseParams& p, const HouseState& s0, double dt_h) {
+  const double e_min = p.battery_soc_min_frac * p.battery_capacity_kwh;
+  const double e_max = p.battery_soc_max_frac * p.battery_capacity_kwh;
+  BatteryEnergyRoom room;
+  room.charge_kw = std::max(0.0, (e_max - s0.battery_energy_kwh) / (dt_h * p.battery_charge_eff));
+  room.discharge_kw = std::max(0.0, (s0.battery_energy_kwh - e_min) * p.battery_discharge_eff / dt_h);
+  return room;
+}
+
 HouseState initialState(const HouseParams& p) {
   HouseState s;
   s.wall_temp_c.fill(p.initial_wall_temp_c);
@@ -217,7 +226,17 @@ void addRuleChargeDischargeRateMax(HouseProblem& hp, const HouseParams& p, const
     // actual power too (later intervals are planned again from theirs).
     const double ramp_kw = std::max(0.0, p.battery_ramp_kw_per_step - (j0 == 0 ? trackingReserveKw(in, 0) : 0.0));
     const double prev_kw = j0 == 0 ? s0.battery_charge_kw - s0.battery_discharge_kw : 0.0;
-    const int r = m.addRow(tag("Rule_charge_discharge_rate_max", j0), -ramp_kw + prev_kw, ramp_kw + prev_kw);
+    double lo = prev_kw - ramp_kw, hi = prev_kw + ramp_kw;
+    if (j0 == 0) {
+      // A battery the ramp would carry past an energy limit stops at it (as in plantStep):
+      // without this a battery trimmed onto its floor while discharging made every NLP of
+      // the next step infeasible. 10 W inside the limit, for the smoothed |P_b| of Rule_E.
+      const BatteryEnergyRoom room = batteryEnergyRoom(p, s0, in.dt_h);
+      constexpr double kInsideKw = 0.01;
+      hi = std::max(hi, -room.discharge_kw + kInsideKw);
+      lo = std::min(lo, room.charge_kw - kInsideKw);
+    }
+    const int r = m.addRow(tag("Rule_charge_discharge_rate_max", j0), lo, hi);
     m.lin.push_back({r, L.var(j0, HouseLayout::kBatteryKw), 1.0});
     if (j0 > 0) m.lin.push_back({r, L.var(j0 - 1, HouseLayout::kBatteryKw), -1.0});
   }

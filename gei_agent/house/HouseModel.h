@@ -28,6 +28,14 @@ struct HouseState {
 };
 HouseState initialState(const HouseParams& p);
 
+// The most the battery can charge and discharge over an interval of dt_h from state s0 before
+// it reaches its energy limits (kW, >= 0). A battery at a limit stops there whatever its
+// ramp rate (its BMS cuts it off): the plant and the plans both take it so.
+struct BatteryEnergyRoom {
+  double charge_kw = 0.0, discharge_kw = 0.0;
+};
+BatteryEnergyRoom batteryEnergyRoom(const HouseParams& p, const HouseState& s0, double dt_h);
+
 // Exogenous inputs per interval (forecasts when planning, actuals in the plant).
 struct HorizonInputs {
   SimSeconds t_k = 0;

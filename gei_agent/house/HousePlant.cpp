@@ -65,14 +65,14 @@ PlantStep plantStep(const HouseParams& p, const HouseState& s0, const HorizonInp
   const double pb = std::isfinite(cmd.battery_kw) ? cmd.battery_kw : 0.0;
   const double e_min = p.battery_soc_min_frac * p.battery_capacity_kwh;
   const double e_max = p.battery_soc_max_frac * p.battery_capacity_kwh;
+  const BatteryEnergyRoom room = batteryEnergyRoom(p, s0, in.dt_h);
   double pc = std::max(pb, 0.0), pd = std::max(-pb, 0.0);
-  pc = std::min({pc, p.battery_charge_max_kw, s0.battery_charge_kw + p.battery_ramp_kw_per_step,
-                 std::max(0.0, (e_max - s0.battery_energy_kwh) / (in.dt_h * p.battery_charge_eff))});
-  pd = std::min({pd, p.battery_discharge_max_kw, s0.battery_discharge_kw + p.battery_ramp_kw_per_step,
-                 std::max(0.0, (s0.battery_energy_kwh - e_min) * p.battery_discharge_eff / in.dt_h)});
-  // Ramping down is limited too: a plant coming from a large power cannot drop to zero at once.
-  pc = std::max(pc, pd > 0.0 ? 0.0 : std::max(0.0, s0.battery_charge_kw - p.battery_ramp_kw_per_step));
-  pd = std::max(pd, pc > 0.0 ? 0.0 : std::max(0.0, s0.battery_discharge_kw - p.battery_ramp_kw_per_step));
+  pc = std::min({pc, p.battery_charge_max_kw, s0.battery_charge_kw + p.battery_ramp_kw_per_step, room.charge_kw});
+  pd = std::min({pd, p.battery_discharge_max_kw, s0.battery_discharge_kw + p.battery_ramp_kw_per_step, room.discharge_kw});
+  // Ramping down is limited too: a plant coming from a large power cannot drop to zero at
+  // once, except at an energy limit, where the battery stops (no energy from nowhere).
+  pc = std::max(pc, pd > 0.0 ? 0.0 : std::clamp(s0.battery_charge_kw - p.battery_ramp_kw_per_step, 0.0, room.charge_kw));
+  pd = std::max(pd, pc > 0.0 ? 0.0 : std::clamp(s0.battery_discharge_kw - p.battery_ramp_kw_per_step, 0.0, room.discharge_kw));
   out.battery_charge_kw = pc;
   out.battery_discharge_kw = pd;
   out.next.battery_charge_kw = pc;
@@ -110,13 +110,17 @@ HouseCommand safeCommand(const HouseParams& p, const HouseState& s0, const Horiz
   return c;
 }
 
-HousePlan safePlan(const HouseParams& p, const HouseState& s0, const HorizonInputs& in) {
+namespace {
+
+// The plant simulated over the horizon (forecast inputs) under command(j0, state).
+template <class CommandOf>
+HousePlan simulatePlan(const HouseParams& p, const HouseState& s0, const HorizonInputs& in, CommandOf command) {
   HousePlan plan;
   plan.resize(in.size());
   HouseState s = s0;
   for (int j0 = 0; j0 < in.size(); ++j0) {
     const auto j = static_cast<std::size_t>(j0);
-    const HouseCommand c = safeCommand(p, s, in, j0);
+    const HouseCommand c = command(j0, s);
     const PlantStep st = plantStep(p, s, in, j0, c);
     plan.wall_temp_c[j] = st.next.wall_temp_c;
     plan.room_temp_c[j] = st.next.room_temp_c;
@@ -126,14 +130,33 @@ HousePlan safePlan(const HouseParams& p, const HouseState& s0, const HorizonInpu
     plan.battery_charge_kw[j] = st.battery_charge_kw;
     plan.battery_discharge_kw[j] = st.battery_discharge_kw;
     plan.battery_energy_kwh[j] = st.next.battery_energy_kwh;
-    plan.pv_factor[j] = 1.0;
-    plan.load_factor[j] = 1.0;
+    plan.pv_factor[j] = std::clamp(c.pv_factor, 0.5, 1.0);
+    plan.load_factor[j] = std::clamp(c.load_factor, 0.5, 1.0);
     plan.pv_kw[j] = st.pv_kw;
     plan.load_kw[j] = st.load_kw;
     plan.net_kw[j] = st.net_kw;
     s = st.next;
   }
   return plan;
+}
+
+}  // namespace
+
+HousePlan safePlan(const HouseParams& p, const HouseState& s0, const HorizonInputs& in) {
+  return simulatePlan(p, s0, in, [&](int j0, const HouseState& s) { return safeCommand(p, s, in, j0); });
+}
+
+HousePlan replayPlan(const HouseParams& p, const HouseState& s0, const HorizonInputs& in, const HousePlan& plan) {
+  return simulatePlan(p, s0, in, [&](int j0, const HouseState&) {
+    const auto j = static_cast<std::size_t>(std::min(j0, plan.size() - 1));
+    HouseCommand c;
+    c.hvac_setpoint_c = plan.hvac_setpoint_c.at(j);
+    c.hvac_heat_kw = plan.hvac_heat_kw.at(j);
+    c.battery_kw = plan.battery_charge_kw.at(j) - plan.battery_discharge_kw.at(j);
+    c.pv_factor = plan.pv_factor.at(j);
+    c.load_factor = plan.load_factor.at(j);
+    return c;
+  });
 }
 
 HousePlan shiftPlan(const HousePlan& plan) {

@@ -39,6 +39,9 @@ HouseCommand trimBatteryToMeter(const HouseParams& p, const HouseState& s0, cons
 HouseCommand safeCommand(const HouseParams& p, const HouseState& s0, const HorizonInputs& in, int j0);
 // The safe controller simulated over the horizon (forecast inputs).
 HousePlan safePlan(const HouseParams& p, const HouseState& s0, const HorizonInputs& in);
+// A plan's commands (plan.size() >= 1) applied by the plant from s0 under the forecast: what
+// the house would really do following them (clipped to its battery's limits).
+HousePlan replayPlan(const HouseParams& p, const HouseState& s0, const HorizonInputs& in, const HousePlan& plan);
 
 // A plan's state at the end of interval 1 (what the plant reaches if it follows the plan
 // under the forecast).

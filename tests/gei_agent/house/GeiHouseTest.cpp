@@ -351,3 +351,37 @@ TEST(house_checkpoint, ARestoredHouseGoesOnBitForBit) {
   EXPECT_THROW(other.restoreCheckpoint(gei::io::CheckpointReader::parse(w.text(), "test")), gei::InputError);
   EXPECT_EQ(other.state().battery_energy_kwh, before);
 }
+
+TEST(house_battery, AtItsEnergyFloorTheBatteryStopsWhateverItsRampAndTheHousePlansFromThere) {
+  // A battery trimmed onto its floor while discharging hard (it held a meter above its
+  // plan): the plant stops it there (no energy from nowhere), and the house's NLPs, whose
+  // ramp row starts from that power, still solve (before, every one of them was infeasible
+  // and the house published its previous range shifted, which it could not meter).
+  GeiHouse h(drawHouseParams(11, 111), day(), 11);
+  const HouseParams& p = h.params();
+  const double e_min = p.battery_soc_min_frac * p.battery_capacity_kwh;
+  HouseState s = h.state();
+  s.battery_energy_kwh = e_min + 0.05;
+  s.battery_charge_kw = 0.0;
+  s.battery_discharge_kw = p.battery_ramp_kw_per_step + 1.0;  // more than one ramp from idle
+  ASSERT_LE(s.battery_discharge_kw, p.battery_discharge_max_kw);
+  const HorizonInputs in = forecastInputs(p, day(), 11 * 3600 + 1800, 1, 900);
+  HouseCommand cmd;
+  cmd.battery_kw = -s.battery_discharge_kw;
+  const PlantStep st = plantStep(p, s, in, 0, cmd);
+  EXPECT_NEAR(st.next.battery_energy_kwh,
+              s.battery_energy_kwh - in.dt_h * st.battery_discharge_kw / p.battery_discharge_eff, 1e-12)
+      << "the energy balance holds: the battery delivered only what it had";
+  EXPECT_GE(st.next.battery_energy_kwh, e_min - 1e-12);
+
+  s.battery_energy_kwh = e_min;
+  h.setState(s);
+  const gei::SimSeconds t = 11 * 3600 + 1800;
+  const FlexRange r = h.estimateRange(t);
+  EXPECT_EQ(r.source, RangeSource::kSolved) << r.message;
+  for (std::size_t j = 0; j < r.lower_kw.size(); ++j) EXPECT_LE(r.lower_kw[j], r.upper_kw[j] + 1e-9);
+  std::vector<double> d = r.lower_kw;
+  const MeterSample m = h.operate(t, true, &d);
+  EXPECT_EQ(m.log.op_source, "solved");
+  EXPECT_GE(h.state().battery_energy_kwh, e_min - 1e-9);
+}
