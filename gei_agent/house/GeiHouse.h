@@ -106,10 +106,10 @@ class GeiHouse {
     int iterations = 0;
     std::string message;
   };
-  // warm: the previous primal-dual point of this problem (updated on success).
   // Whether a plan (a previous one shifted) still meets every constraint from the current
-  // state under this forecast: a fallback that does not is never published or applied.
+  // state under this forecast: a fallback operation plan that does not is never applied.
   bool fitsNow(const HousePlan& plan, const HorizonInputs& in) const;
+  // warm: the previous primal-dual point of this problem (updated on success).
   Solved solve(HouseObjective obj, const HorizonInputs& in, const std::vector<double>* ref, const HousePlan* guess,
                NlpPoint* warm);
 
