@@ -272,8 +272,10 @@ MeterSample GeiHouse::operate(SimSeconds t_k, bool served, const std::vector<dou
   if (op.ok) {
     out.plan = std::move(op.plan);
     out.source = OpSource::kSolved;
-  } else if (track && range_solved && !range.lower_plan.net_kw.empty() && !range.upper_plan.net_kw.empty()) {
-    // Tracking failed: of the two feasible trajectories, the one nearer the dispatch now.
+  } else if (track && (range_solved || range.source == RangeSource::kPreviousShifted) &&
+             !range.lower_plan.net_kw.empty() && !range.upper_plan.net_kw.empty()) {
+    // Tracking failed: of the range's two trajectories (solved, or replayed through the
+    // plant), the one nearer the dispatch now.
     const double ref = check.ref_kw.front();
     const bool lower = std::abs(range.lower_plan.net_kw.front() - ref) <= std::abs(range.upper_plan.net_kw.front() - ref);
     out.plan = lower ? range.lower_plan : range.upper_plan;

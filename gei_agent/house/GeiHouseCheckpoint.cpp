@@ -45,6 +45,17 @@ HousePlan getPlan(const CheckpointReader& r, const std::string& key) {
   p.pv_kw = r.numbers(key + ".pv_kw");
   p.load_kw = r.numbers(key + ".load_kw");
   p.net_kw = r.numbers(key + ".net_kw");
+  // Every trajectory of a plan has one value per interval (shiftPlan and replayPlan index them so).
+  const std::size_t n = p.net_kw.size();
+  for (const auto* v : {&p.room_temp_c, &p.hvac_setpoint_c, &p.hvac_heat_kw, &p.hvac_kw, &p.battery_charge_kw,
+                        &p.battery_discharge_kw, &p.battery_energy_kwh, &p.pv_factor, &p.load_factor, &p.pv_kw,
+                        &p.load_kw})
+    if (v->size() != n)
+      throw InputError(r.origin() + ": " + key + " has trajectories of different lengths (expected " +
+                       std::to_string(n) + " values each, as net_kw)");
+  if (p.wall_temp_c.size() != n)
+    throw InputError(r.origin() + ": " + key + ".wall_temp_c has " + std::to_string(p.wall_temp_c.size()) +
+                     " intervals, expected " + std::to_string(n) + " (as net_kw)");
   return p;
 }
 

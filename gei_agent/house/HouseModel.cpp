@@ -91,19 +91,27 @@ static double trackingReserveKw(const HorizonInputs& in, int j0) {
   return err.load_frac * in.load_kw[j] + err.pv_frac * in.pv_kw[j];
 }
 
+// P_bes's bounds in interval j0: the power limits less the smoothing and the tracking reserve.
+struct PowerBounds {
+  double lo = 0.0, hi = 0.0;
+};
+static PowerBounds batteryPowerBounds(const HouseParams& p, const HorizonInputs& in, int j0) {
+  const double d = kBatterySmoothingKw;
+  const double reserve = trackingReserveKw(in, j0);
+  return {-std::max(0.0, p.battery_discharge_max_kw - d - reserve), std::max(0.0, p.battery_charge_max_kw - d - reserve)};
+}
+
 static void addVariables(HouseProblem& hp, const HouseParams& p, const HorizonInputs& in) {
   NlpModel& m = hp.model;
-  const double d = kBatterySmoothingKw;
   for (int j0 = 0; j0 < hp.layout.n; ++j0) {
-    const double reserve = trackingReserveKw(in, j0);
+    const PowerBounds pb = batteryPowerBounds(p, in, j0);
     for (int i = 0; i < 4; ++i) m.addVar(tag("T_wall", i, j0), -30.0, 90.0);
     m.addVar(tag("T_room", j0), p.comfort_min_c, p.comfort_max_c);
     m.addVar(tag("T_hvac", j0), p.hvac_setpoint_min_c, p.hvac_setpoint_max_c);
     // Cooling only: heat flow into the room is negative, at most the rated heat flow.
     m.addVar(tag("Q_hvac", j0), -p.hvac_rated_heat_kw, 0.0);
     m.addVar(tag("P_hvac", j0), 0.0, p.hvac_rated_kw);
-    m.addVar(tag("P_bes", j0), -std::max(0.0, p.battery_discharge_max_kw - d - reserve),
-             std::max(0.0, p.battery_charge_max_kw - d - reserve));
+    m.addVar(tag("P_bes", j0), pb.lo, pb.hi);
     m.addVar(tag("E_bes", j0), p.battery_soc_min_frac * p.battery_capacity_kwh,
              p.battery_soc_max_frac * p.battery_capacity_kwh);
     m.addVar(tag("x_pv", j0), 0.5, 1.0);
@@ -230,11 +238,13 @@ void addRuleChargeDischargeRateMax(HouseProblem& hp, const HouseParams& p, const
     if (j0 == 0) {
       // A battery the ramp would carry past an energy limit stops at it (as in plantStep):
       // without this a battery trimmed onto its floor while discharging made every NLP of
-      // the next step infeasible. 10 W inside the limit, for the smoothed |P_b| of Rule_E.
+      // the next step infeasible. Nor may the reserve's narrower ramp leave a battery trimmed
+      // to its full power outside its reserved bounds. 10 W inside, for the smoothed |P_b|.
       const BatteryEnergyRoom room = batteryEnergyRoom(p, s0, in.dt_h);
+      const PowerBounds pb = batteryPowerBounds(p, in, 0);
       constexpr double kInsideKw = 0.01;
-      hi = std::max(hi, -room.discharge_kw + kInsideKw);
-      lo = std::min(lo, room.charge_kw - kInsideKw);
+      hi = std::max({hi, -room.discharge_kw + kInsideKw, pb.lo + kInsideKw});
+      lo = std::min({lo, room.charge_kw - kInsideKw, pb.hi - kInsideKw});
     }
     const int r = m.addRow(tag("Rule_charge_discharge_rate_max", j0), lo, hi);
     m.lin.push_back({r, L.var(j0, HouseLayout::kBatteryKw), 1.0});

@@ -594,8 +594,8 @@ class FeederRun {
       if (rec.ranges.size() >= expected_ranges && (!st_.utility_alive || rec.dispatchComplete())) break;
       bus_.bell.waitFor(1, steady_clock::now() + milliseconds(20));
     }
-    if (st_.utility_alive && !rec.dispatchComplete())
-      log_.warn("step {}: DispatchSignal.csv lacks dispatches: {} of {} DispatchLog chunks arrived", k + 1,
+    if (st_.utility_alive && rec.plan && !rec.dispatchComplete())
+      log_.warn("step {}: DispatchSignal.csv lacks dispatches: {} of {} DispatchLog chunks arrived", k,
                 rec.dispatch_chunks.size(), std::max(rec.dispatch_chunks_expected, 1));
     recorder_->record(rec);
     recorder_->recordHouses(rec, gei_houses_, w_.served);

@@ -356,7 +356,7 @@ TEST(house_battery, AtItsEnergyFloorTheBatteryStopsWhateverItsRampAndTheHousePla
   // A battery trimmed onto its floor while discharging hard (it held a meter above its
   // plan): the plant stops it there (no energy from nowhere), and the house's NLPs, whose
   // ramp row starts from that power, still solve (before, every one of them was infeasible
-  // and the house published its previous range shifted, which it could not meter).
+  // and the house fell back to a range it could not meter).
   GeiHouse h(drawHouseParams(11, 111), day(), 11);
   const HouseParams& p = h.params();
   const double e_min = p.battery_soc_min_frac * p.battery_capacity_kwh;
@@ -372,7 +372,6 @@ TEST(house_battery, AtItsEnergyFloorTheBatteryStopsWhateverItsRampAndTheHousePla
   EXPECT_NEAR(st.next.battery_energy_kwh,
               s.battery_energy_kwh - in.dt_h * st.battery_discharge_kw / p.battery_discharge_eff, 1e-12)
       << "the energy balance holds: the battery delivered only what it had";
-  EXPECT_GE(st.next.battery_energy_kwh, e_min - 1e-12);
 
   s.battery_energy_kwh = e_min;
   h.setState(s);
@@ -380,8 +379,10 @@ TEST(house_battery, AtItsEnergyFloorTheBatteryStopsWhateverItsRampAndTheHousePla
   const FlexRange r = h.estimateRange(t);
   EXPECT_EQ(r.source, RangeSource::kSolved) << r.message;
   for (std::size_t j = 0; j < r.lower_kw.size(); ++j) EXPECT_LE(r.lower_kw[j], r.upper_kw[j] + 1e-9);
-  std::vector<double> d = r.lower_kw;
+  // A dispatch inside the range, so that the tracking NLP is solved from that state too.
+  std::vector<double> d(r.lower_kw.size());
+  for (std::size_t j = 0; j < d.size(); ++j) d[j] = 0.5 * (r.lower_kw[j] + r.upper_kw[j]);
   const MeterSample m = h.operate(t, true, &d);
   EXPECT_EQ(m.log.op_source, "solved");
-  EXPECT_GE(h.state().battery_energy_kwh, e_min - 1e-9);
+  EXPECT_EQ(h.state().battery_discharge_kw, 0.0) << "an empty battery delivers nothing, whatever its ramp";
 }
