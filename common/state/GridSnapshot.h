@@ -20,6 +20,7 @@ struct GfmReading {
   double rocof_hz_s = 0;
   double nadir_hz = 60;
   bool tripped = false;  // out of service (its battery reached its floor)
+  double loss_kw = 0;    // its share of its island's network losses, inside p_kw
 };
 
 // The state of the feeder at the start of a step (GridState).

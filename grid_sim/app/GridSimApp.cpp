@@ -372,6 +372,7 @@ class FeederRun {
         const auto& gs = last.gfms[i];
         m.p_kw(gs.p_kw);
         m.q_kvar(gs.q_kvar);
+        m.loss_kw(gs.loss_kw);
         m.f_hz(gs.f_hz);
         m.rocof_hz_s(gs.sim_rocof_hz_s);
         m.nadir_hz(gs.f_min_hz);
@@ -517,9 +518,12 @@ class FeederRun {
       ++sync_refused;
     }
     summary_.refused(sync_refused);
+    // The plan's step as the MPC counts it: from the output a lossless flow gives now.
     std::vector<double> planned_dp_kw(s_.gfms.size(), std::nan(""));
-    for (size_t i = 0; i < s_.gfms.size(); ++i)
-      planned_dp_kw[i] = st_.planned_p_kw[i] - (i < physics_.last().gfms.size() ? physics_.last().gfms[i].p_kw : 0.0);
+    for (size_t i = 0; i < s_.gfms.size(); ++i) {
+      const auto& last = physics_.last().gfms;
+      planned_dp_kw[i] = st_.planned_p_kw[i] - (i < last.size() ? last[i].p_kw - last[i].loss_kw : 0.0);
+    }
     const auto& ph = physics_.advance(topology_, w_.meter, pv_kw, st_.f_shift, s_.dt_s);
     st_.physics_s += duration<double>(steady_clock::now() - t_phys).count();
     if (!ph.ac_converged) log_.error("step {}: {}", k, ph.ac_message);

@@ -7,7 +7,7 @@
 #include "common/core/Error.h"
 
 namespace gei::physics {
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(GfmPhysics, name, island, tg_tied, p_kw, q_kvar, f_shift_hz, f_start_hz, f_hz,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(GfmPhysics, name, island, tg_tied, p_kw, q_kvar, loss_kw, f_shift_hz, f_start_hz, f_hz,
                                    f_min_hz, f_max_hz, energy_kwh, soc, delivered_kwh, dp_kw, shift_step_hz,
                                    sim_nadir_hz, sim_rocof_hz_s, sim_rocof_window_hz_s, sim_qss_hz, pred_nadir_hz,
                                    pred_rocof_hz_s, pred_qss_hz, over_rating, rating_reason, p_phase_kw, q_phase_kvar)

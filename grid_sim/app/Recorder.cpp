@@ -14,7 +14,7 @@ Recorder::Recorder(const std::string& dir, const scenario::Scenario& s, std::opt
   csv_["grid"] = open("GridState.csv", {"step", "time", "tg_available", "tg_connected", "served_houses"});
   csv_["switches"] = open("switches.csv", {"step", "time", "switch", "closed"});
   csv_["blocks"] = open("blocks.csv", {"step", "time", "block", "energized", "island"});
-  csv_["gfm"] = open("gfm.csv", {"step", "time", "gfm", "p_kw", "q_kvar", "f_hz", "soc", "energy_kwh", "rocof_hz_s", "nadir_hz"});
+  csv_["gfm"] = open("gfm.csv", {"step", "time", "gfm", "p_kw", "q_kvar", "f_hz", "soc", "energy_kwh", "rocof_hz_s", "nadir_hz", "loss_kw"});
   csv_["voltages"] = open("voltages.csv", {"step", "time", "bus", "phase", "v_pu"});
   csv_["status"] = open("MeterStatus.csv", {"step", "time", "house_id", "energized", "voltage_pu"});
   csv_["range"] = open("FlexibilityRange.csv", {"step", "time", "house_id", "interval", "lower_kw", "upper_kw", "fallback"});
@@ -65,7 +65,7 @@ void Recorder::record(const StepRecord& r) {
   }
   for (const auto& m : g.gfms()) {
     *csv_["gfm"] << k << t << m.name() << m.p_kw() << m.q_kvar() << m.f_hz() << m.soc() << m.energy_kwh()
-                 << m.rocof_hz_s() << m.nadir_hz();
+                 << m.rocof_hz_s() << m.nadir_hz() << m.loss_kw();
     csv_["gfm"]->endRow();
   }
   for (const auto& v : g.voltages()) {

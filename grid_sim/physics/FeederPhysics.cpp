@@ -50,6 +50,15 @@ powerflow::Complex sourceKva(const powerflow::PowerFlowResult& r, const std::str
   return src != nullptr ? src->total_kva : powerflow::Complex{};
 }
 
+// What the sources of the island of source `name` supply beyond the metered houses and
+// the PVs (kW): the network's losses, which the MPC's lossless LinDist3Flow leaves out.
+double islandLossKw(const powerflow::PowerFlowResult& r, const std::string& name) {
+  const auto* src = r.source(name);
+  if (src == nullptr || src->island < 0 || src->island >= static_cast<int>(r.islands.size())) return 0.0;
+  const auto& isl = r.islands[static_cast<size_t>(src->island)];
+  return isl.source_kva.real() + isl.injection_kva.real();
+}
+
 // The synchronizer's sampling of the two islands' trajectories.
 constexpr double kSyncSampleS = 0.01;
 
@@ -602,6 +611,8 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
   const auto& lim = s_.limits;
   for (auto& [isl, run] : runs) {
     const int group = *std::min_element(run.members.begin(), run.members.end());
+    double s_total = 0;
+    for (int g : run.members) s_total += s_.gfms[g].s_rated_kva;
     std::vector<GfmUnit> units;
     for (int g : run.members) units.push_back(unitOf(s_.gfms[g], shiftOf(f_shift_hz, g)));
     for (int g : run.members) {
@@ -670,6 +681,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
       }
       r.p_phase_kw = p_ph;
       r.q_phase_kvar = q_ph;
+      if (pf.converged() && !run.tg) r.loss_kw = islandLossKw(pf, s_.gfms[run.slack].name) * spec.s_rated_kva / s_total;
       const auto rating = interlocks::checkGfmRating(spec.name, p_ph, q_ph, spec.s_rated_kva);
       r.over_rating = !rating.accepted();
       if (r.over_rating) r.rating_reason = rating.reason;

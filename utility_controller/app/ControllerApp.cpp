@@ -68,7 +68,7 @@ state::GridSnapshot toSnapshot(const scenario::Scenario& s, const GridState& g) 
     for (size_t i = 0; i < s.gfms.size(); ++i)
       if (s.gfms[i].name == m.name())
         out.gfms[i] = {m.name(), m.p_kw(),        m.q_kvar(),   m.f_hz(),    m.soc(),
-                       m.energy_kwh(), m.rocof_hz_s(), m.nadir_hz(), m.tripped()};
+                       m.energy_kwh(), m.rocof_hz_s(), m.nadir_hz(), m.tripped(), m.loss_kw()};
   out.served_houses.assign(g.served_houses().begin(), g.served_houses().end());
   return out;
 }

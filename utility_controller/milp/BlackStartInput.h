@@ -103,7 +103,7 @@ struct Gfm {
   double qss_max_dev_hz = 0.5;
   double syn_min_hz = -0.5;
   double syn_max_hz = 0.5;
-  double p_now_kw = 0.0;  // total over phases, present output
+  double p_now_kw = 0.0;  // total over phases, present output as a lossless flow counts it (measured less losses)
   double f_now_hz = 60.0;
   // Absolute band for the transient after each step: the previous interval's frequency
   // minus the nadir deviation stays inside it (wide open by default).

@@ -161,7 +161,9 @@ milp::BlackStartInput MpcPolicy::buildInput(const state::GridSnapshot& grid,
         if (pg.name == spec.name && !pg.shift_hz.empty()) m.shift_now_hz = pg.shift_hz.front();
     m.syn_min_hz = -s_.limits.qss_max_deviation_hz;
     m.syn_max_hz = s_.limits.qss_max_deviation_hz;
-    m.p_now_kw = g < grid.gfms.size() ? grid.gfms[g].p_kw : 0.0;
+    // The MILP's flows are lossless: its first step counts from the output less the
+    // island's losses, or it takes every rise for smaller than it is by those losses.
+    m.p_now_kw = g < grid.gfms.size() ? grid.gfms[g].p_kw - grid.gfms[g].loss_kw : 0.0;
     m.f_now_hz = g < grid.gfms.size() ? grid.gfms[g].f_hz : 60.0;
     in.gfms.push_back(m);
   }

@@ -280,6 +280,30 @@ TEST_F(physics_FeederPhysics, MergedGfmsShareEachPhaseByRating) {
   EXPECT_NEAR(a.p_phase_kw[0] + a.p_phase_kw[1] + a.p_phase_kw[2], a.p_kw, 1e-9);
 }
 
+// What the MPC's lossless flow leaves out of a GFM's output: its island's losses, the
+// island's balance (output less meters, plus PV), split by rating as the output is.
+TEST_F(physics_FeederPhysics, EachGfmReportsItsShareOfItsIslandsLosses) {
+  FeederPhysics phys = FeederPhysics::fromScenario(s_);
+  Topology topo(s_);
+  twoIslands(topo);
+  ASSERT_TRUE(topo.pickUp({38, 50, 90}).empty());
+  const Meter meter{{38, {6.0, 1.0}}, {50, {5.0, 1.0}}, {90, {7.0, 2.0}}};
+  const auto& apart = step(phys, topo, meter);
+  ASSERT_TRUE(apart.ac_converged) << apart.ac_message;
+  // Alone: all of an island's losses on its one GFM.
+  EXPECT_GT(apart.gfms[0].loss_kw, 0.0);
+  EXPECT_NEAR(apart.gfms[0].loss_kw, apart.gfms[0].p_kw - 11.0, 1e-3);
+  EXPECT_NEAR(apart.gfms[1].loss_kw, apart.gfms[1].p_kw - 7.0, 1e-3);
+  EXPECT_NEAR(apart.gfms[0].loss_kw + apart.gfms[1].loss_kw, apart.loss_kw, 0.01);
+  ASSERT_EQ(closeWith(topo, phys, "S7"), "");
+  const auto& merged = step(phys, topo, meter);
+  ASSERT_TRUE(merged.ac_converged) << merged.ac_message;
+  const auto &a = merged.gfms[0], &b = merged.gfms[1];
+  EXPECT_NEAR(a.loss_kw + b.loss_kw, a.p_kw + b.p_kw - 18.0, 1e-3);
+  EXPECT_NEAR(a.loss_kw / (a.loss_kw + b.loss_kw), s_.gfms[0].s_rated_kva / (s_.gfms[0].s_rated_kva + s_.gfms[1].s_rated_kva),
+              1e-9);
+}
+
 TEST_F(physics_FeederPhysics, EqualFrequenciesNeedTheSynchronizerSlip) {
   // One step with BESS1 0.001 Hz fast leaves the islands ~36 deg apart; then both run at
   // exactly 60 Hz, so the angle never drifts into the 20 deg window by itself.
