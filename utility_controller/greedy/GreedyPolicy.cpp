@@ -51,11 +51,14 @@ std::string islandProblem(const scenario::Scenario& s, const state::GridSnapshot
     if (p > cap_keep * phase_cap) return "a phase over its share of the rating";
   if (tg || gfms.empty()) return {};
   std::vector<dynamics::GfmUnit> units;
-  double now_kw = 0, f_now = dynamics::kNominalFrequencyHz;
+  // The houses' and PVs' sum leaves the network's losses out: the step counts from the
+  // output less them, the settled frequency from the sum plus them.
+  double now_kw = 0, loss_kw = 0, f_now = dynamics::kNominalFrequencyHz;
   for (int g : gfms) {
     const auto gi = static_cast<std::size_t>(g);
     units.push_back({s.gfms[gi].name, vsgOf(s.gfms[gi]), 0.0, 0.0});
-    if (gi < grid.gfms.size()) now_kw += grid.gfms[gi].p_kw, f_now = grid.gfms[gi].f_hz;
+    if (gi < grid.gfms.size())
+      now_kw += grid.gfms[gi].p_kw - grid.gfms[gi].loss_kw, loss_kw += grid.gfms[gi].loss_kw, f_now = grid.gfms[gi].f_hz;
   }
   const auto eq = dynamics::equivalentVsg(units).params;
   // PVs are curtailed to the least loaded phase (below, in planGreedy).
@@ -71,7 +74,7 @@ std::string islandProblem(const scenario::Scenario& s, const state::GridSnapshot
     if (f_now + r.lowestHz() < nom - f_keep * (nom - lim.frequency_min_hz) ||
         f_now + r.highestHz() > nom + f_keep * (lim.frequency_max_hz - nom))
       return "frequency band";
-    if (std::abs(dynamics::qssDeviationHz(net_kw + e, eq)) > f_keep * lim.qss_max_deviation_hz) return "QSS";
+    if (std::abs(dynamics::qssDeviationHz(net_kw + loss_kw + e, eq)) > f_keep * lim.qss_max_deviation_hz) return "QSS";
   }
   return {};
 }

@@ -82,6 +82,21 @@ TEST(greedy_Policy, HousesWhoseStepBreaksTheRocofWait) {
   EXPECT_EQ(servedIn(f, p, "B4"), 14);
 }
 
+// The network's losses are in the GFM's output but not in the houses' sum: the step
+// counts from the output less them. BESS1 putting out 1.5 kW, all of it losses, takes
+// B4's 14 houses at 0.5 kW in as from rest (13, as above); taken for load already served,
+// the same 1.5 kW would let all 14 in at once.
+TEST(greedy_Policy, TheStepCountsFromTheOutputLessItsLosses) {
+  Fixture f;
+  f.houseLoad(0.5);
+  f.s.mpc.gei_residual_kw = 0.0;
+  f.grid.gfms[0].p_kw = 1.5;
+  f.grid.gfms[0].loss_kw = 1.5;
+  EXPECT_EQ(servedIn(f, planGreedy(f.s, f.grid, f.ranges, f.pv), "B4"), 13);
+  f.grid.gfms[0].loss_kw = 0.0;
+  EXPECT_EQ(servedIn(f, planGreedy(f.s, f.grid, f.ranges, f.pv), "B4"), 14);
+}
+
 // 5 kW houses: one fits every limit (1.2 Hz/s, a phase of BESS1 at 5 of 6.9 kW), a second
 // would not; the houses served stay served at the next step.
 TEST(greedy_Policy, HousesBeyondCapacityWait) {
