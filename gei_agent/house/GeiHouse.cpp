@@ -137,9 +137,7 @@ FlexRange GeiHouse::estimateRange(SimSeconds t_k) {
     out.lower_plan = replayPlan(p_, state_, in, shiftPlan(last_range_.lower_plan));
     out.upper_plan = replayPlan(p_, state_, in, shiftPlan(last_range_.upper_plan));
     out.lower_kw = out.lower_plan.net_kw;
-    out.upper_kw = out.upper_plan.net_kw;
-    for (std::size_t s = 0; s < out.lower_kw.size() && s < out.upper_kw.size(); ++s)
-      if (out.lower_kw[s] > out.upper_kw[s]) std::swap(out.lower_kw[s], out.upper_kw[s]);
+    out.upper_kw = out.upper_plan.net_kw;  // ordered per interval below
   } else {
     out.source = RangeSource::kPassive;
     out.message = why;
@@ -150,7 +148,7 @@ FlexRange GeiHouse::estimateRange(SimSeconds t_k) {
     out.upper_kw = safe.net_kw;
   }
   if (!allFinite(out.lower_kw) || !allFinite(out.upper_kw) ||
-      out.lower_kw.size() != static_cast<std::size_t>(cfg_.horizon)) {
+      out.lower_kw.size() != static_cast<std::size_t>(cfg_.horizon) || out.upper_kw.size() != out.lower_kw.size()) {
     // Last line of defence: a degenerate range at the safe controller's trajectory.
     const HousePlan safe = safePlan(p_, state_, in);
     out.source = RangeSource::kPassive;
@@ -158,6 +156,7 @@ FlexRange GeiHouse::estimateRange(SimSeconds t_k) {
     out.lower_plan = out.upper_plan = safe;
     out.lower_kw = out.upper_kw = safe.net_kw;
   }
+  // Every branch's bounds ordered per interval (replayed trajectories may cross).
   for (std::size_t s = 0; s < out.upper_kw.size(); ++s) {
     if (out.lower_kw[s] > out.upper_kw[s]) std::swap(out.lower_kw[s], out.upper_kw[s]);
   }
