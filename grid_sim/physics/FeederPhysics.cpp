@@ -613,6 +613,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
     const int group = *std::min_element(run.members.begin(), run.members.end());
     double s_total = 0;
     for (int g : run.members) s_total += s_.gfms[g].s_rated_kva;
+    const double island_loss_kw = pf.converged() && !run.tg ? islandLossKw(pf, s_.gfms[run.slack].name) : 0.0;
     std::vector<GfmUnit> units;
     for (int g : run.members) units.push_back(unitOf(s_.gfms[g], shiftOf(f_shift_hz, g)));
     for (int g : run.members) {
@@ -681,7 +682,7 @@ const StepPhysics& FeederPhysics::advance(const Topology& topo,
       }
       r.p_phase_kw = p_ph;
       r.q_phase_kvar = q_ph;
-      if (pf.converged() && !run.tg) r.loss_kw = islandLossKw(pf, s_.gfms[run.slack].name) * spec.s_rated_kva / s_total;
+      r.loss_kw = island_loss_kw * spec.s_rated_kva / s_total;
       const auto rating = interlocks::checkGfmRating(spec.name, p_ph, q_ph, spec.s_rated_kva);
       r.over_rating = !rating.accepted();
       if (r.over_rating) r.rating_reason = rating.reason;

@@ -60,8 +60,9 @@ struct GfmPhysics {
   bool tg_tied = false;     // island joined to the TG (held at 60 Hz)
   double p_kw = 0;          // AC solution (dynamics' end power when the AC failed)
   double q_kvar = 0;
-  // Its share (by rating, as the output) of its island's network losses, series and
-  // shunt: what a lossless power flow leaves out of p_kw (0 when tied to the TG).
+  // Its share (by rating, as the output) of what its island's sources supply beyond the
+  // metered houses and PVs (the network's losses): what a lossless power flow leaves out
+  // of p_kw (0 when tied to the TG).
   double loss_kw = 0;
   double f_shift_hz = 0;
   double f_start_hz = 60;   // at the interval start, after any merge
