@@ -30,13 +30,17 @@ HouseLoop::HouseLoop(const scenario::Scenario& s, int house_id, HouseBehaviour& 
       // transport delay is waited for.
       sample_wait_(std::min(10.0, s.runtime.phase_deadline_s / 2)) {
   if (!out_dir.empty()) {
-    const std::string dir = out_dir + "/houses", me = dir + "/house_" + std::to_string(house_id);
-    // Owner only, also where the folder was there before this process (main sets the umask).
-    std::filesystem::create_directories(dir);
+    // A folder per house: its checkpoint is replaced (create and rename) after every step,
+    // and in one folder shared by a node's houses those would queue on the folder's lock.
+    const std::string houses = out_dir + "/houses", mine = houses + "/house_" + std::to_string(house_id);
+    std::filesystem::create_directories(mine);
+    // Owner only, also where the folders were there before this process (main sets the umask).
     std::error_code ignored;
-    std::filesystem::permissions(dir, std::filesystem::perms::owner_all, std::filesystem::perm_options::replace, ignored);
-    log_path_ = me + ".csv";
-    state_path_ = me + ".state";
+    for (const auto& dir : {houses, mine})
+      std::filesystem::permissions(dir, std::filesystem::perms::owner_all, std::filesystem::perm_options::replace,
+                                   ignored);
+    log_path_ = mine + "/log.csv";
+    state_path_ = mine + "/state";
   }
   fresh_checkpoint_ = checkpointText(-1);
   if (!state_path_.empty() && std::filesystem::exists(state_path_)) {
@@ -262,10 +266,15 @@ void HouseLoop::keepLogRows(int rows) {
     if (static_cast<int>(lines.size()) < rows)
       log_.warn("{} holds {} of the {} rows its checkpoint counts", log_path_, lines.size(), rows);
   }
-  std::ofstream out(log_path_, std::ios::trunc);
-  out << house_.logHeader() << "\n";
-  for (const auto& l : lines) out << l << "\n";
-  if (!out) log_.error("{}: cannot write the private log", log_path_);
+  log_file_.close();
+  log_file_.clear();
+  {
+    std::ofstream out(log_path_, std::ios::trunc);
+    out << house_.logHeader() << "\n";
+    for (const auto& l : lines) out << l << "\n";
+    if (!out) log_.error("{}: cannot write the private log", log_path_);
+  }
+  log_file_.open(log_path_, std::ios::app);
 }
 
 io::CheckpointWriter HouseLoop::checkpoint(int step) const {
@@ -282,9 +291,9 @@ io::CheckpointWriter HouseLoop::checkpoint(int step) const {
 void HouseLoop::keepStep(int k) {
   ++log_rows_;
   if (!log_path_.empty()) {
-    std::ofstream out(log_path_, std::ios::app);
-    out << house_.lastLogLine() << "\n";
-    if (!out) log_.error("{}: cannot append step {} to the private log", log_path_, k);
+    log_file_ << house_.lastLogLine() << "\n";
+    log_file_.flush();  // in the file before the checkpoint counts it
+    if (!log_file_) log_.error("{}: cannot append step {} to the private log", log_path_, k);
   }
   const auto w = checkpoint(k);
   last_checkpoint_ = w.text();

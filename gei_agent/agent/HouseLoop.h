@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <fstream>
 #include <map>
 #include <optional>
 #include <string>
@@ -108,6 +109,7 @@ class HouseLoop {
   AgentFaults faults_;
   std::chrono::duration<double> sample_wait_;
   std::string log_path_, state_path_;  // empty without --out
+  std::ofstream log_file_;  // the private log, held open for appending (one row a step)
   std::optional<io::CheckpointReader> found_;  // the checkpoint found at the start
   std::string found_note_;
   std::string fresh_checkpoint_, last_checkpoint_;  // for a step undone (rollBack)

@@ -172,7 +172,7 @@ def fig_load_per_block(run, out_dir):
     demand = {b: np.zeros(len(times)) for b in blocks}
     logs = 0
     for h in sorted({int(r["house"]) for r in rows}):
-        log = run.table(f"houses/house_{h}.csv")
+        log = run.table(f"houses/house_{h}/log.csv")
         if not log:
             continue
         logs += 1
@@ -211,7 +211,7 @@ def fig_load_per_block(run, out_dir):
     f.data = {"p_kw": {b: p[b].tolist() for b in blocks}, "served": {b: n[b].tolist() for b in blocks},
               "demand_kw": {b: demand[b].tolist() for b in blocks} if logs else None}
     if not logs:
-        f.note = "no house logs (houses/house_<id>.csv): demand panel left out"
+        f.note = "no house logs (houses/house_<id>/log.csv): demand panel left out"
     return save(fig, out_dir, f)
 
 
@@ -499,9 +499,9 @@ def house_comfort_band(run, house_id):
 
 def fig_house_inside(run, out_dir, house=INSIDE_HOUSE):
     f = Figure("house_inside", f"House {house} inside story: HVAC, battery, PV, load, indoor temperature")
-    rows = run.table(f"houses/house_{house}.csv")
+    rows = run.table(f"houses/house_{house}/log.csv")
     if not rows:
-        return skipped(f, f"houses/house_{house}.csv missing or empty (house's private log)")
+        return skipped(f, f"houses/house_{house}/log.csv missing or empty (house's private log)")
     t = [clock_to_h(r["time"]) for r in rows]
     col = lambda k: [fnum(r.get(k)) for r in rows]  # noqa: E731
     hvac, pv, load, net = col("hvac_kw"), col("pv_kw"), col("load_kw"), col("net_kw")

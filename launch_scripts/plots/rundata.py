@@ -262,14 +262,14 @@ def restored_energy(run):
 
 def served_demand(run):
     """Demand (load + HVAC) of the houses while served, from their own logs
-    (houses/house_<id>.csv), kWh: {"total", "before_tg", "houses_with_log"}; None without logs.
+    (houses/house_<id>/log.csv), kWh: {"total", "before_tg", "houses_with_log"}; None without logs.
     Closer to the paper's restored demand P^D than the meter readings."""
     rows = run.table("houses.csv") or []
     ids = sorted({int(r["house"]) for r in rows}) or sorted(run.house_bus())
     tg = run.tg_return_h()
     out = {"total": 0.0, "before_tg": 0.0, "houses_with_log": 0}
     for h in ids:
-        log = run.table(f"houses/house_{h}.csv")
+        log = run.table(f"houses/house_{h}/log.csv")
         if not log:
             continue
         out["houses_with_log"] += 1

@@ -42,7 +42,7 @@ def main():
     check(len(meter) == steps * s["houses"], f"every house's reading at every step: {len(meter)} of {steps * s['houses']}")
     ranges = [(r["step"], r["house_id"], r["interval"]) for r in csv.DictReader(open(run / "FlexibilityRange.csv"))]
     check(len(ranges) == len(set(ranges)), "no FlexibilityRange row twice")
-    lines = (run / "houses/house_38.csv").read_text().splitlines()
+    lines = (run / "houses/house_38/log.csv").read_text().splitlines()
     check(len(lines) == 1 + steps, f"house_38's private log holds all {steps} steps: {len(lines) - 1} rows")
     for name, keys in (("GridState.csv", ()), ("GridEvents.csv", ()), ("gfm.csv", ("gfm",)), ("blocks.csv", ("block",))):
         rows = [(int(r["step"]),) + tuple(r[k] for k in keys) for r in csv.DictReader(open(run / name))]

@@ -99,9 +99,10 @@ def test_lockstep_sequence():
     r = run(FIVE, 131)
     check_lockstep_sequence(r)
     # A house's private files are its owner's only.
-    check((r / "houses").stat().st_mode & 0o777 == 0o700, f"houses/ is {oct((r / 'houses').stat().st_mode & 0o777)}")
     for h in HOUSES:
-        for f in (r / f"houses/house_{h}.csv", r / f"logs/house_{h}.log"):
+        for d in (r / "houses", r / f"houses/house_{h}"):
+            check(d.stat().st_mode & 0o777 == 0o700, f"{d.name}/ is {oct(d.stat().st_mode & 0o777)}, expected 0o700")
+        for f in (r / f"houses/house_{h}/log.csv", r / f"houses/house_{h}/state", r / f"logs/house_{h}.log"):
             check(f.stat().st_mode & 0o777 == 0o600, f"{f.name} is {oct(f.stat().st_mode & 0o777)}, expected 0o600")
     print("PASS lockstep sequence")
 

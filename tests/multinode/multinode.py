@@ -66,10 +66,10 @@ def test_small():
     check(sorted(where) == HOUSES and set(where.values()) == {1, 2}, f"houses spread over nodes 1-2: {where}")
     # A house's private log is written on its own node, and nowhere else.
     for h, k in where.items():
-        check((m / f"nodes/{k}/houses/house_{h}.csv").is_file(), f"house {h}'s private log on node {k}")
+        check((m / f"nodes/{k}/houses/house_{h}/log.csv").is_file(), f"house {h}'s private log on node {k}")
         for other in (0, 1, 2):
             if other != k:
-                check(not (m / f"nodes/{other}/houses/house_{h}.csv").exists(), f"house {h}'s log also on node {other}")
+                check(not (m / f"nodes/{other}/houses/house_{h}/log.csv").exists(), f"house {h}'s log also on node {other}")
     check(not (m / "houses").exists(), "no house data in node 0's folder")
     # Every node spoke over its own link.
     links = {int(r["node"]): int(r["sent_packets"]) for r in rows(m, "logs/links.csv")}
@@ -236,11 +236,11 @@ def test_default_secured():
         check(f"DDS Security as '{name}'" in text, f"{log} does not say it ran secured as '{name}'")
     for h, k in where.items():
         check((m / f"nodes/{k}/security/house_{h}/key.pem").is_file(), f"house {h}'s key on node {k}")
-        check((m / f"nodes/{k}/houses/house_{h}.csv").is_file(), f"house {h}'s private log on node {k}")
+        check((m / f"nodes/{k}/houses/house_{h}/log.csv").is_file(), f"house {h}'s private log on node {k}")
         for other in (1, 2, 3):
             if other != k:
                 check(not (m / f"nodes/{other}/security/house_{h}").exists(), f"house {h}'s key also on node {other}")
-                check(not (m / f"nodes/{other}/houses/house_{h}.csv").exists(), f"house {h}'s log also on node {other}")
+                check(not (m / f"nodes/{other}/houses/house_{h}/log.csv").exists(), f"house {h}'s log also on node {other}")
     print(f"PASS multinode default secured ({len(logs)} processes under their own identities)")
 
 

@@ -146,7 +146,7 @@ def t_figures_from_run(work):
     total_csv = sum(float(r["meter_kw"]) for r in houses if r["served"] == "1")
     check(abs(total_plotted - total_csv) < 1e-9, f"load_per_block: {total_plotted} kW plotted, {total_csv} in houses.csv")
     check(f.data["demand_kw"] is not None, "load_per_block: no demand panel although the house logs exist")
-    demand_logs = sum(float(r["load_kw"]) + float(r["hvac_kw"]) for lp in (d / "houses").glob("house_*.csv")
+    demand_logs = sum(float(r["load_kw"]) + float(r["hvac_kw"]) for lp in (d / "houses").glob("house_*/log.csv")
                       for r in rows(lp) if r["served"] == "1")
     demand_plotted = sum(sum(v) for v in f.data["demand_kw"].values())
     check(abs(demand_plotted - demand_logs) < 1e-6, f"load_per_block: demand {demand_plotted} != logs {demand_logs}")
@@ -221,7 +221,7 @@ def t_missing_inputs(work):
     check(p.returncode == 0, f"make_report exit code {p.returncode} with inputs missing")
     text = (d / "report.html").read_text()
     for fig, why in (("voltages", "voltages.csv"), ("flex_ranges", "FlexibilityRange.csv"),
-                     ("house_inside", "house_38.csv"), ("gfm_frequency", "gfm.csv"),
+                     ("house_inside", "house_38/log.csv"), ("gfm_frequency", "gfm.csv"),
                      ("frequency_check", "frequency_check.csv")):
         check(not (d / "figures" / f"{fig}.png").exists(), f"{fig} drawn although {why} is missing")
         check(why in text, f"report.html does not name the missing {why}")

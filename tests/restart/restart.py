@@ -40,7 +40,7 @@ def same_apart_from_restarts(a, b):
 
 def private_log(r, house=HOUSE):
     """The house's private log without its wall-clock column."""
-    lines = (r / f"houses/house_{house}.csv").read_text().splitlines()
+    lines = (r / f"houses/house_{house}/log.csv").read_text().splitlines()
     head = lines[0].split(",")
     drop = head.index("solve_ms") if "solve_ms" in head else None
     return [",".join(v for i, v in enumerate(line.split(",")) if i != drop) for line in lines]
@@ -132,8 +132,8 @@ def test_restart_without_checkpoint():
     sc = variant(PACED, "nocheckpoint")
     out = scratch("gei_run_")
     # Its checkpoint cannot be written (a folder stands where the file goes): it starts over.
-    (out / "houses").mkdir(mode=0o700)
-    (out / f"houses/house_{HOUSE}.state").mkdir()
+    (out / f"houses/house_{HOUSE}").mkdir(mode=0o700, parents=True)
+    (out / f"houses/house_{HOUSE}/state").mkdir()
     p = subprocess.run([str(ROOT / "launch_scripts/run_scenario.sh"), str(sc), "--out", str(out), "--domain", "157",
                         "--kill", f"house_{HOUSE}", "--kill-at-step", "2", "--restart-after", "0.5"],
                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=600)
