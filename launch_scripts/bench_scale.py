@@ -54,7 +54,11 @@ def scenario(k, out_dir, changes):
     return path
 
 
-def run(sc, out, nodes, binary, how):
+def run(sc, out, nodes, binary, how, every_s):
+    """One multinode run, sampling each process's PSS and each house's CPU every `every_s`
+    seconds. Reading smaps_rollup walks a process's page tables: at 340 houses a sample every
+    0.5 s took ~8 % of the machine, so the coordination runs, whose figures it would disturb,
+    sample every 3 s (memory is flat once the houses have started)."""
     cmd = [str(ROOT / "launch_scripts/multinode.sh"), str(sc), "--nodes", str(nodes), "--out", str(out), "--bin", str(binary), *how]
     t0 = time.time()
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -69,7 +73,7 @@ def run(sc, out, nodes, binary, how):
                 is_house = False
             if c is not None and is_house:
                 house_cpu[pid] = c
-        time.sleep(0.5)
+        time.sleep(every_s)
     wall = time.time() - t0
     s = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else None
     return p.returncode, wall, s, sum(peak_pss.values()), len(peak_pss), house_cpu
@@ -112,7 +116,7 @@ def main():
         print(f"{houses} houses ({k} per load bus), {nodes} nodes")
         if a.only in (None, "coordination"):
             sc = scenario(k, out, [(r"^gei_penetration_pct: .*$", "gei_penetration_pct: 0"), (r"^controller: .*$", "controller: greedy")])
-            rc, wall, s, pss, n, _ = run(sc, out / f"coord_x{k}", nodes, a.bin, how)
+            rc, wall, s, pss, n, _ = run(sc, out / f"coord_x{k}", nodes, a.bin, how, every_s=3.0)
             if rc != 0 or s is None:
                 print(f"  coordination run failed (exit code {rc}); logs in {out / f'coord_x{k}'}")
             else:
@@ -125,7 +129,7 @@ def main():
         if a.only in (None, "mpc"):
             sc = scenario(k, out, [(r"^gei_penetration_pct: .*$", "gei_penetration_pct: 100"), (r"^controller: .*$", "controller: mpc")])
             run_dir = out / f"mpc_x{k}"
-            rc, wall, s, pss, n, cpu = run(sc, run_dir, nodes, a.bin, how)
+            rc, wall, s, pss, n, cpu = run(sc, run_dir, nodes, a.bin, how, every_s=0.5)
             if rc != 0 or s is None:
                 print(f"  MPC run failed (exit code {rc}); logs in {run_dir}")
                 continue

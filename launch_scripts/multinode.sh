@@ -243,7 +243,11 @@ start() {  # node, name, dir, command...  (a restart repeats them, with --resume
   fi
   # nsenter joins the node's network namespace only and execs the command (its PID is
   # $!): cheaper than `ip netns exec` + env, which remount /sys and exec twice more.
-  ( export "${how[@]}" GEI_DDS_INTERFACE="${node_addr[k]}"
+  # Node 0's processes talk to each other over its loopback; a house node's only peers are
+  # on node 0, and a loopback socket there would refuse every send (Participant.cpp).
+  local nic="${node_addr[k]}"
+  [[ $k -eq 0 ]] && nic+=",127.0.0.1"
+  ( export "${how[@]}" GEI_DDS_INTERFACE="$nic"
     exec nsenter --net="/run/netns/gei${tag}-n$k" "$@" ) > "$dir/logs/$name.out" 2>&1 &
   pids+=($!)
   pid_name[$!]="$name"

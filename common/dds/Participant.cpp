@@ -62,31 +62,6 @@ void useDiscoveryServer(DomainParticipantQos& qos, const std::string& address) {
   discovery.m_DiscoveryServers.push_back(server);
 }
 
-// GEI_DDS_INTERFACE=IPv4 address (set by multinode.sh) binds the profile's UDPv4
-// transports to that interface and the loopback (the profile has no shared memory, which
-// would let two network namespaces of one machine talk around their links). The loopback
-// stays inside the node's namespace; without it, Fast DDS 2.9 turns a peer's address that
-// is local into 127.0.0.1 and then filters that out, so participants of one node (and the
-// Discovery Server's clients on its node) never match (eProsima/Fast-DDS#3733).
-void bindToInterface(DomainParticipantQos& qos, const std::string& address) {
-  eprosima::fastrtps::rtps::Locator_t probe;
-  if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(probe, address) ||
-      eprosima::fastrtps::rtps::IPLocator::toIPv4string(probe) != address) {
-    throw std::runtime_error("GEI_DDS_INTERFACE='" + address + "': expected an IPv4 address such as 10.213.0.2");
-  }
-  bool bound = false;
-  for (auto& t : qos.transport().user_transports) {
-    auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t);
-    if (!udp) continue;
-    auto mine = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(*udp);
-    mine->interfaceWhiteList = {address, "127.0.0.1"};
-    t = mine;
-    bound = true;
-  }
-  if (!bound || qos.transport().use_builtin_transports)
-    throw std::runtime_error("GEI_DDS_INTERFACE is set but the QoS profile's transports are not UDPv4 alone");
-}
-
 const char* env(const char* name) {
   const char* v = std::getenv(name);
   return v != nullptr && *v != 0 ? v : nullptr;
@@ -103,6 +78,43 @@ std::vector<std::string> splitCommas(const std::string& text) {
     start = comma + 1;
   }
   return out;
+}
+
+// GEI_DDS_INTERFACE=ADDRESS[,ADDRESS...] (set by multinode.sh) binds the profile's UDPv4
+// transports to those interfaces only (the profile has no shared memory, which would let
+// two network namespaces of one machine talk around their links); the first is the
+// participant's own address. A node whose participants talk to each other needs its
+// loopback in the list too: Fast DDS 2.9 turns a peer's address that is local into
+// 127.0.0.1 and then filters that out, so participants of one node (and the Discovery
+// Server's clients on its node) never match without it (eProsima/Fast-DDS#3733). A node
+// whose peers are all elsewhere (the houses') leaves it out: Fast DDS tries every datagram
+// on each bound socket, and the loopback one refuses (EINVAL) each send to another node.
+std::vector<std::string> interfaceAddresses(const std::string& list) {
+  std::vector<std::string> out;
+  for (const auto& address : splitCommas(list)) {
+    eprosima::fastrtps::rtps::Locator_t probe;
+    if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(probe, address) ||
+        eprosima::fastrtps::rtps::IPLocator::toIPv4string(probe) != address) {
+      throw std::runtime_error("GEI_DDS_INTERFACE='" + list + "': '" + address +
+                               "' is not an IPv4 address (expected e.g. 10.213.0.2 or 10.213.0.1,127.0.0.1)");
+    }
+    out.push_back(address);
+  }
+  return out;
+}
+
+void bindToInterfaces(DomainParticipantQos& qos, const std::vector<std::string>& addresses) {
+  bool bound = false;
+  for (auto& t : qos.transport().user_transports) {
+    auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t);
+    if (!udp) continue;
+    auto mine = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(*udp);
+    mine->interfaceWhiteList = addresses;
+    t = mine;
+    bound = true;
+  }
+  if (!bound || qos.transport().use_builtin_transports)
+    throw std::runtime_error("GEI_DDS_INTERFACE is set but the QoS profile's transports are not UDPv4 alone");
 }
 
 // DDS Security's builtin plugins with the files of make_security.sh: DIR/ca.pem (identity
@@ -208,8 +220,13 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
   if (options.transport) {
     qos.transport().user_transports = {options.transport};
     qos.transport().use_builtin_transports = false;
-  } else if (const char* nic = std::getenv("GEI_DDS_INTERFACE"); nic != nullptr && *nic != 0) {
-    bindToInterface(qos, nic);
+  }
+  std::string own_address = "127.0.0.1";
+  if (const char* nic = env("GEI_DDS_INTERFACE"); nic != nullptr) {
+    const auto addresses = interfaceAddresses(nic);
+    if (addresses.empty()) throw std::runtime_error("GEI_DDS_INTERFACE='" + std::string(nic) + "': no address in it");
+    own_address = addresses.front();
+    if (!options.transport) bindToInterfaces(qos, addresses);
   }
   auto peers = options.peers;
   if (const char* p = env("GEI_DDS_PEERS"); peers.empty() && p != nullptr) peers = splitCommas(p);
@@ -224,8 +241,7 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
   if (!peers.empty() || id >= 0) {
     if (env("GEI_DISCOVERY_SERVER") != nullptr)
       throw std::runtime_error("GEI_DDS_PEERS and GEI_DISCOVERY_SERVER are both set: choose one way of discovery");
-    const char* nic = env("GEI_DDS_INTERFACE");
-    useUnicastDiscovery(qos, options.domain_id, id, peers, nic != nullptr ? nic : "127.0.0.1");
+    useUnicastDiscovery(qos, options.domain_id, id, peers, own_address);
     description_ = "unicast discovery as RTPS participant " + std::to_string(id) + " (" + std::to_string(peers.size()) + " peers)";
   } else if (const char* ds = env("GEI_DISCOVERY_SERVER")) {
     useDiscoveryServer(qos, ds);
