@@ -264,7 +264,7 @@ fi
 ds_pid=""
 if [[ "$discovery" == server ]]; then
   # The server binary itself (not the python wrapper), so that its PID is the process.
-  ip netns exec "$(ns_of 0)" fast-discovery-server -i 0 -l "${node_addr[0]}" -p "$ds_port" > "$out/logs/discovery_server.out" 2>&1 &
+  ip netns exec "$(ns_of 0)" fast-discovery-server -i 0 -l "${node_addr[0]}" -p "$ds_port" -x "$root/data/dds/discovery_server.xml" > "$out/logs/discovery_server.out" 2>&1 &
   ds_pid=$!
   pids+=($ds_pid)
   pid_name[$ds_pid]=discovery_server

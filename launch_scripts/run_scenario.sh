@@ -19,6 +19,7 @@
 #                             clock of phase P (ranges, plan, operation) is out, or the
 #                             Discovery Server (`discovery`) when step K begins; restarted
 #                             S seconds later (with --resume) when --restart-after is given
+#                             (the Discovery Server no sooner than 7 s: its lease run out)
 #   --restart-failed [N]      a house or utility process that dies is restarted with
 #                             --resume, at most N times (default 3); DIR/logs/restarts.log
 #                             says who and when
@@ -116,7 +117,7 @@ if [[ "$discovery" == unicast ]]; then
 elif [[ "$discovery" == server ]]; then
   # The server binary itself (not the fastdds python wrapper), so that its PID is the
   # process to stop.
-  start_discovery() { fast-discovery-server -i 0 -l 127.0.0.1 -p "$ds_port" >> "$out/logs/discovery_server.out" 2>&1 & ds_pid=$!; }
+  start_discovery() { fast-discovery-server -i 0 -l 127.0.0.1 -p "$ds_port" -x "$root/data/dds/discovery_server.xml" >> "$out/logs/discovery_server.out" 2>&1 & ds_pid=$!; }
   start_discovery
   export GEI_DISCOVERY_SERVER="127.0.0.1:$ds_port"
   sleep 0.5
@@ -165,7 +166,7 @@ fi
 # The run ends when grid_sim ends; the others follow its final clock. Meanwhile a house
 # that dies is restarted when asked (--kill ... --restart-after, --restart-failed).
 # The Discovery Server is killed when grid_sim begins step K (its log names the step before).
-ds_killed_at=""
+ds_killed_at=""; ds_restart_min_s=7
 source "$root/launch_scripts/lib/grid_sim_progress.sh"
 step_begun() { grid_sim_began "$out/logs/grid_sim.log" "$1"; }  # K
 discovery_fault() {
@@ -174,11 +175,15 @@ discovery_fault() {
     ds_killed_at=$SECONDS
     echo "$(date -u +%H:%M:%S) discovery server killed at step ${kill_step[discovery]}" >> "$out/logs/restarts.log"
   fi
+  # Back no sooner than its clients have dropped the dead one (its 5 s lease, and 2 s):
+  # data/dds/discovery_server.xml says why.
+  local after=${kill_restart[discovery]%.*}
+  (( after < ds_restart_min_s )) && after=$ds_restart_min_s
   if [[ -n "$ds_killed_at" && "$ds_killed_at" != done && -n "${kill_restart[discovery]:-}" ]] &&
-     (( SECONDS - ds_killed_at >= ${kill_restart[discovery]%.*} )); then
+     (( SECONDS - ds_killed_at >= after )); then
     start_discovery
     ds_killed_at=done
-    echo "$(date -u +%H:%M:%S) discovery server restarted (1) after ${kill_restart[discovery]} s" >> "$out/logs/restarts.log"
+    echo "$(date -u +%H:%M:%S) discovery server restarted (1) after $after s (asked ${kill_restart[discovery]} s; at least $ds_restart_min_s, its lease run out)" >> "$out/logs/restarts.log"
   fi
 }
 gs_done_rc=""

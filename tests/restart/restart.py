@@ -226,19 +226,29 @@ def test_utility_restart_operation():
 
 
 def test_discovery_restart():
-    """The Discovery Server killed at step 1 and back 1 s later: matched participants keep
-    talking, and the run's files are the fault-free run's. (A house restarted after the new
-    server is up is not asserted: in 4 of 14 runs here grid_sim never heard it again while
-    it heard grid_sim, Fast-DDS#2534; docs/faults.md.)"""
-    sc = variant(PACED, "discovery")
+    """The Discovery Server killed at step 1 and back once its clients have dropped it (the
+    launcher waits its 5 s lease and 2 s more), then house 59 killed at step 7, with the new
+    server up, and back 0.5 s later: matched participants keep talking while the server is
+    away, the new house participant is heard again at once, and the run's files are the
+    fault-free run's apart from the restart record. (Restarted 1 s after its kill, the server
+    was taken for the old one and grid_sim never heard the restarted house in 2 of 10 runs,
+    Fast-DDS#2534: data/dds/discovery_server.xml.)"""
+    sc = variant([("end: \"10:00\"", "end: \"11:30\""), *PACED[1:]], "discovery")
     clean = run(sc, 166)
-    r = run(sc, 167, "--kill", "discovery", "--kill-at-step", "1", "--restart-after", "1")
+    r = run(sc, 167, "--kill", "discovery", "--kill-at-step", "1", "--restart-after", "1",
+            "--kill", f"house_{HOUSE}", "--kill-at-step", "7", "--restart-after", "0.5")
     log = (r / "logs/restarts.log").read_text()
-    check("discovery server killed at step 1" in log and "discovery server restarted" in log, f"restarts.log: {log!r}")
+    check("discovery server killed at step 1" in log and "discovery server restarted (1) after 7 s" in log,
+          f"restarts.log: the server killed, and back after 7 s: {log!r}")
+    check(log.index("discovery server restarted") < log.index(f"house_{HOUSE} restarted"),
+          f"the house was restarted after the new server was up: {log!r}")
+    rs = restarts(r)
+    check(len(rs) == 1 and rs[0]["who"] == f"house_{HOUSE}" and "checkpoint after step 6" in rs[0]["said"],
+          f"one restart of house {HOUSE}, from its checkpoint after step 6: {rs}")
     check(summary(r)["absent_houses"] == [], f"no house absent: {summary(r)['absent_houses']}")
-    check(restarts(r) == [], f"no participant restarted: {restarts(r)}")
+    check_rows_unique(r)
     files = same_apart_from_restarts(clean, r)
-    print(f"PASS discovery restart ({len(files)} CSV files as without the fault)")
+    print(f"PASS discovery restart, then a house's ({len(files)} CSV files as without the faults)")
 
 
 def grid_sim_restart(phase, domains):
