@@ -1,12 +1,12 @@
 # The paper's narrative, asserted on a real full run of the default scenario (85 houses,
 # 100 % GEI, the MPC; about 5 minutes here): e2e_default_run records it into the build
 # tree, e2e_paper_narrative checks it. GEI_E2E_RUN=DIR checks another recorded run instead.
-# The run carries a kill -9 and restart of a house, of the utility and of grid_sim:
-# e2e_restarts checks that each came back and nothing was lost; the narrative must hold all
-# the same. (The Discovery Server's restart is tested on five houses: docs/faults.md says why.)
+# The run carries a kill -9 and restart of the Discovery Server, of a house, of the utility
+# and of grid_sim: e2e_restarts checks that each came back and nothing was lost; the
+# narrative must hold all the same.
 set(GEI_E2E_DIR ${CMAKE_BINARY_DIR}/e2e_default_run)
 add_test(NAME e2e_default_run
-         COMMAND bash -c "rm -rf '${GEI_E2E_DIR}' && launch_scripts/run_scenario.sh data/scenarios/ieee123_blackstart.yaml --out '${GEI_E2E_DIR}' --bin '${CMAKE_BINARY_DIR}/bin' --restart-failed --kill house_38 --kill-at-step 5 --restart-after 2 --kill utility --kill-at-step 9 --restart-after 2 --kill grid_sim --kill-at-step 12 --kill-phase plan --restart-after 2"
+         COMMAND bash -c "rm -rf '${GEI_E2E_DIR}' && launch_scripts/run_scenario.sh data/scenarios/ieee123_blackstart.yaml --out '${GEI_E2E_DIR}' --bin '${CMAKE_BINARY_DIR}/bin' --restart-failed --kill discovery --kill-at-step 2 --restart-after 2 --kill house_38 --kill-at-step 5 --restart-after 2 --kill utility --kill-at-step 9 --restart-after 2 --kill grid_sim --kill-at-step 12 --kill-phase plan --restart-after 2"
          WORKING_DIRECTORY ${GEI_SOURCE_ROOT})
 set_tests_properties(e2e_default_run PROPERTIES LABELS e2e TIMEOUT 1800 FIXTURES_SETUP e2e_run RUN_SERIAL TRUE)
 add_test(NAME e2e_paper_narrative
