@@ -177,13 +177,14 @@ discovery_fault() {
   fi
   # Back no sooner than its clients have dropped the dead one (its 5 s lease, and 2 s):
   # data/dds/discovery_server.xml says why.
-  local after=${kill_restart[discovery]%.*}
+  local asked=${kill_restart[discovery]:-0} after
+  after=${asked%.*}
   (( after < ds_restart_min_s )) && after=$ds_restart_min_s
   if [[ -n "$ds_killed_at" && "$ds_killed_at" != done && -n "${kill_restart[discovery]:-}" ]] &&
      (( SECONDS - ds_killed_at >= after )); then
     start_discovery
     ds_killed_at=done
-    echo "$(date -u +%H:%M:%S) discovery server restarted (1) after $after s (asked ${kill_restart[discovery]} s; at least $ds_restart_min_s, its lease run out)" >> "$out/logs/restarts.log"
+    echo "$(date -u +%H:%M:%S) discovery server restarted (1) after $after s (asked $asked s; at least $ds_restart_min_s, its lease run out)" >> "$out/logs/restarts.log"
   fi
 }
 gs_done_rc=""
