@@ -17,7 +17,8 @@
 #                             utility before its plan (P = plan, the default) or on the clock
 #                             of P = ranges or operation, grid_sim once the
 #                             clock of phase P (ranges, plan, operation) is out, or the
-#                             Discovery Server (`discovery`) when step K begins; restarted
+#                             Discovery Server (`discovery`) once that clock is out (the
+#                             launcher looks every 0.2 s: a shorter phase may be over); restarted
 #                             S seconds later (with --resume) when --restart-after is given
 #                             (the Discovery Server no sooner than 7 s: its lease run out)
 #   --restart-failed [N]      a house or utility process that dies is restarted with
@@ -96,6 +97,7 @@ cleanup() {
   sleep 1
   for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
   [[ -n "$ds_pid" ]] && kill -TERM "$ds_pid" 2>/dev/null
+  [[ "${ds_watch_pid:-}" =~ ^[0-9]+$ ]] && kill -TERM "$ds_watch_pid" 2>/dev/null
   wait 2>/dev/null
 }
 on_signal() { echo "run_scenario.sh: interrupted; stopping all processes" >&2; cleanup; exit 130; }
@@ -165,15 +167,28 @@ fi
 
 # The run ends when grid_sim ends; the others follow its final clock. Meanwhile a house
 # that dies is restarted when asked (--kill ... --restart-after, --restart-failed).
-# The Discovery Server is killed when grid_sim begins step K (its log names the step before).
-ds_killed_at=""; ds_restart_min_s=7
+# The Discovery Server is killed once grid_sim's log says step K's clock of phase P is out:
+# by a watcher looking every 20 ms (the supervision loop's 0.2 s would miss a short phase),
+# which records whether the next clock was out already (the kill then missed its phase).
+ds_killed_at=""; ds_restart_min_s=7; ds_watch_pid=""
 source "$root/launch_scripts/lib/grid_sim_progress.sh"
-step_begun() { grid_sim_began "$out/logs/grid_sim.log" "$1"; }  # K
+watch_discovery_kill() {  # K PHASE
+  local log="$out/logs/grid_sim.log" k="$1" phase="$2" next_k="$1" next where
+  case "$phase" in ranges) next=plan ;; plan) next=operation ;; *) next=ranges; next_k=$((k + 1)) ;; esac
+  until grid_sim_clock_out "$log" "$k" "$phase"; do sleep 0.02; done
+  kill -KILL "$ds_pid" 2>/dev/null
+  where="in its $phase phase"
+  grid_sim_clock_out "$log" "$next_k" "$next" && where="after its $phase phase (step $next_k's $next clock was out already)"
+  echo "$(date -u +%H:%M:%S) discovery server killed at step $k $where" >> "$out/logs/restarts.log"
+}
 discovery_fault() {
-  if [[ -n "${kill_step[discovery]+x}" && -z "$ds_killed_at" ]] && step_begun "${kill_step[discovery]}"; then
-    kill -KILL "$ds_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null
-    ds_killed_at=$SECONDS
-    echo "$(date -u +%H:%M:%S) discovery server killed at step ${kill_step[discovery]}" >> "$out/logs/restarts.log"
+  if [[ -n "${kill_step[discovery]+x}" && -z "$ds_watch_pid" ]]; then
+    watch_discovery_kill "${kill_step[discovery]}" "${kill_phase[discovery]}" &
+    ds_watch_pid=$!
+  fi
+  if [[ "$ds_watch_pid" =~ ^[0-9]+$ ]] && ! kill -0 "$ds_watch_pid" 2>/dev/null; then
+    wait "$ds_watch_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null
+    ds_watch_pid=done; ds_killed_at=$SECONDS
   fi
   # Back no sooner than its clients have dropped the dead one (its 5 s lease, and 2 s):
   # data/dds/discovery_server.xml says why.
@@ -210,5 +225,6 @@ for p in "${pids[@]}"; do
   fi
 done
 [[ -n "$ds_pid" ]] && { kill -TERM "$ds_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null; }
+[[ "$ds_watch_pid" =~ ^[0-9]+$ ]] && { kill -TERM "$ds_watch_pid" 2>/dev/null; wait "$ds_watch_pid" 2>/dev/null; }
 trap - INT TERM
 exit $rc

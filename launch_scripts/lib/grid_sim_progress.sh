@@ -7,3 +7,8 @@ grid_sim_began() {
   if (( k == 0 )); then grep -q "all participants ready" "$log" 2>/dev/null
   else grep -q "\] step $k/" "$log" 2>/dev/null; fi
 }
+#   grid_sim_clock_out LOG K PHASE: true once grid_sim has sent step K's clock of PHASE
+#   (ranges, plan, operation): its log says "step K PHASE: clock out".
+grid_sim_clock_out() {
+  grep -q "\] step $2 $3: clock out" "$1" 2>/dev/null
+}

@@ -28,7 +28,7 @@ fault_arg() {
 
 # fault_check ALLOW_DISCOVERY (1 or 0): every --kill's WHO, step, phase and delay
 # are valid (phases: a house ranges|operation, the utility ranges|plan|operation, grid_sim
-# ranges|plan|operation; the Discovery Server takes none); the defaults filled in.
+# and the Discovery Server ranges|plan|operation); the defaults filled in.
 fault_check() {
   local allow_discovery="$1" who r
   for who in "${!kill_step[@]}"; do
@@ -40,12 +40,10 @@ fault_check() {
         fault_die "--kill expects house_<id>, utility or grid_sim, got '$who'"
     fi
     [[ "${kill_step[$who]}" =~ ^[0-9]+$ ]] || fault_die "--kill $who needs --kill-at-step K with K a step number (0-based), got '${kill_step[$who]}'"
-    if [[ "$who" == discovery ]]; then
-      [[ -z "${kill_phase[$who]:-}" ]] || fault_die "--kill discovery takes no --kill-phase (it is killed when step K begins)"
-    elif [[ "$who" == grid_sim ]]; then
+    if [[ "$who" == discovery || "$who" == grid_sim ]]; then
       kill_phase[$who]="${kill_phase[$who]:-ranges}"
       [[ "${kill_phase[$who]}" =~ ^(ranges|plan|operation)$ ]] ||
-        fault_die "--kill-phase for grid_sim expects ranges, plan or operation, got '${kill_phase[$who]}'"
+        fault_die "--kill-phase for $who expects ranges, plan or operation, got '${kill_phase[$who]}'"
     elif [[ "$who" == utility ]]; then
       kill_phase[$who]="${kill_phase[$who]:-plan}"
       [[ "${kill_phase[$who]}" =~ ^(ranges|plan|operation)$ ]] ||

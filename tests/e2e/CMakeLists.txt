@@ -6,7 +6,7 @@
 # narrative must hold all the same.
 set(GEI_E2E_DIR ${CMAKE_BINARY_DIR}/e2e_default_run)
 add_test(NAME e2e_default_run
-         COMMAND bash -c "rm -rf '${GEI_E2E_DIR}' && launch_scripts/run_scenario.sh data/scenarios/ieee123_blackstart.yaml --out '${GEI_E2E_DIR}' --bin '${CMAKE_BINARY_DIR}/bin' --restart-failed --kill discovery --kill-at-step 2 --restart-after 2 --kill house_38 --kill-at-step 5 --restart-after 2 --kill utility --kill-at-step 9 --restart-after 2 --kill grid_sim --kill-at-step 12 --kill-phase plan --restart-after 2"
+         COMMAND bash -c "rm -rf '${GEI_E2E_DIR}' && launch_scripts/run_scenario.sh data/scenarios/ieee123_blackstart.yaml --out '${GEI_E2E_DIR}' --bin '${CMAKE_BINARY_DIR}/bin' --restart-failed --kill discovery --kill-at-step 2 --kill-phase ranges --restart-after 2 --kill house_38 --kill-at-step 5 --restart-after 2 --kill utility --kill-at-step 9 --restart-after 2 --kill grid_sim --kill-at-step 12 --kill-phase plan --restart-after 2"
          WORKING_DIRECTORY ${GEI_SOURCE_ROOT})
 set_tests_properties(e2e_default_run PROPERTIES LABELS e2e TIMEOUT 1800 FIXTURES_SETUP e2e_run RUN_SERIAL TRUE)
 add_test(NAME e2e_paper_narrative

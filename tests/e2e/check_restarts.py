@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Asserts, on the recorded default run that e2e_default_run makes with four kill -9 and
-restarts (the Discovery Server when step 2 begins, back after 7 s; house_38 before its
+restarts (the Discovery Server in step 2's ranges phase, back after 7 s; house_38 before its
 range at step 5, the utility before its plan at step 9, grid_sim once step 12's plan clock
 is out, each back 2 s later), that each came back (the processes from their checkpoints)
 and nothing was lost: the restart records saying so, no house absent, a
@@ -34,8 +34,8 @@ def main():
     check(rs.get("grid_sim", {}).get("said") == "resumed after step 11", f"grid_sim resumed after step 11: {rs.get('grid_sim')}")
     log = (run / "logs/restarts.log").read_text() if (run / "logs/restarts.log").exists() else ""
     check(log.count("restarted (1)") == 4, f"restarts.log names all four: {log!r}")
-    check("discovery server killed at step 2" in log and "discovery server restarted (1) after 7 s" in log,
-          f"restarts.log: the Discovery Server killed at step 2 and back after 7 s: {log!r}")
+    check("discovery server killed at step 2 in its ranges phase" in log and "discovery server restarted (1) after 7 s" in log,
+          f"restarts.log: the Discovery Server killed in step 2's ranges phase and back after 7 s: {log!r}")
     check(not s.get("absent_houses"), f"no house absent: {s.get('absent_houses')}")
     steps = s["steps"]
     plans = collections.Counter(int(r["step"]) for r in csv.DictReader(open(run / "ControlPlan.csv")))

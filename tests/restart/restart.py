@@ -225,21 +225,21 @@ def test_utility_restart_operation():
     print(f"PASS utility restart in operation ({len(files)} CSV files as without the crash)")
 
 
-def test_discovery_restart():
-    """The Discovery Server killed at step 1 and back once its clients have dropped it (the
-    launcher waits its 5 s lease and 2 s more), then house 59 killed at step 7, with the new
-    server up, and back 0.5 s later: matched participants keep talking while the server is
-    away, the new house participant is heard again at once, and the run's files are the
+def discovery_restart(phase, domains, *controller):
+    """The Discovery Server killed in step 1's PHASE and back once its clients have dropped it
+    (the launcher waits its 5 s lease and 2 s more), then house 59 killed at step 7, with the
+    new server up, and back 0.5 s later: matched participants keep talking while the server
+    is away, the new house participant is heard again at once, and the run's files are the
     fault-free run's apart from the restart record. (Restarted 1 s after its kill, the server
     was taken for the old one and grid_sim never heard the restarted house in 2 of 10 runs,
     Fast-DDS#2534: data/dds/discovery_server.xml.)"""
-    sc = variant([("end: \"10:00\"", "end: \"11:30\""), *PACED[1:]], "discovery")
-    clean = run(sc, 166)
-    r = run(sc, 167, "--kill", "discovery", "--kill-at-step", "1", "--restart-after", "1",
-            "--kill", f"house_{HOUSE}", "--kill-at-step", "7", "--restart-after", "0.5")
+    sc = variant([("end: \"10:00\"", "end: \"11:30\""), *PACED[1:]], f"discovery_{phase}")
+    clean = run(sc, domains[0], *controller)
+    r = run(sc, domains[1], *controller, "--kill", "discovery", "--kill-at-step", "1", "--kill-phase", phase,
+            "--restart-after", "1", "--kill", f"house_{HOUSE}", "--kill-at-step", "7", "--restart-after", "0.5")
     log = (r / "logs/restarts.log").read_text()
-    check("discovery server killed at step 1" in log and "discovery server restarted (1) after 7 s" in log,
-          f"restarts.log: the server killed, and back after 7 s: {log!r}")
+    check(f"discovery server killed at step 1 in its {phase} phase" in log and "discovery server restarted (1) after 7 s" in log,
+          f"restarts.log: the server killed in step 1's {phase} phase, and back after 7 s: {log!r}")
     check(log.index("discovery server restarted") < log.index(f"house_{HOUSE} restarted"),
           f"the house was restarted after the new server was up: {log!r}")
     rs = restarts(r)
@@ -248,7 +248,20 @@ def test_discovery_restart():
     check(summary(r)["absent_houses"] == [], f"no house absent: {summary(r)['absent_houses']}")
     check_rows_unique(r)
     files = same_apart_from_restarts(clean, r)
-    print(f"PASS discovery restart, then a house's ({len(files)} CSV files as without the faults)")
+    print(f"PASS discovery restart in its {phase} phase, then a house's ({len(files)} CSV files as without the faults)")
+
+
+def test_discovery_restart():
+    discovery_restart("ranges", (166, 167))
+
+
+def test_discovery_restart_plan():
+    # The MPC's plan phase lasts long enough for the kill to land in it (greedy's: milliseconds).
+    discovery_restart("plan", (168, 169), "--controller", "mpc")
+
+
+def test_discovery_restart_operation():
+    discovery_restart("operation", (157, 159))
 
 
 def grid_sim_restart(phase, domains):
