@@ -18,6 +18,7 @@ import pathlib
 import sys
 
 WALL_SUMMARY = ("wall_s", "timing")
+LAUNCHER_FILES = {"node_map.csv"}  # multinode.sh's, not the recorder's
 WALL_MPC = ("median_s", "max_s")
 
 
@@ -48,8 +49,8 @@ def summary_of(run, except_restarts, except_gap):
 def compare(a, b, except_restarts=False, except_gap=False, out=sys.stdout):
     """The list of differences (empty when the runs agree), each printed as found."""
     diffs = []
-    names_a = {p.name for p in a.glob("*.csv")}
-    names_b = {p.name for p in b.glob("*.csv")}
+    names_a = {p.name for p in a.glob("*.csv")} - LAUNCHER_FILES
+    names_b = {p.name for p in b.glob("*.csv")} - LAUNCHER_FILES
     for name in sorted(names_a ^ names_b):
         diffs.append(f"{name}: only in {a if name in names_a else b}")
     for name in sorted(names_a & names_b):

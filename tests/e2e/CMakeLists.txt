@@ -17,3 +17,10 @@ add_test(NAME e2e_restarts
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_restarts.py ${GEI_E2E_DIR}
          WORKING_DIRECTORY ${GEI_SOURCE_ROOT})
 set_tests_properties(e2e_restarts PROPERTIES LABELS e2e FIXTURES_REQUIRED e2e_run)
+# The run with restarts against the fault-free secured four-node default run
+# (tests/multinode: multinode_default): the same files apart from wall-clock fields, the
+# restart records and the MPC's reported gap.
+add_test(NAME e2e_restarts_change_nothing
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_same_as_fault_free.py ${GEI_E2E_DIR} ${CMAKE_BINARY_DIR}/multinode_default_run
+         WORKING_DIRECTORY ${GEI_SOURCE_ROOT})
+set_tests_properties(e2e_restarts_change_nothing PROPERTIES LABELS e2e FIXTURES_REQUIRED "e2e_run;multinode_default_run")
