@@ -225,6 +225,36 @@ def test_utility_restart_operation():
     print(f"PASS utility restart in operation ({len(files)} CSV files as without the crash)")
 
 
+def test_utility_back_after_tg_return():
+    """The TG back at 09:30 (step 2); the utility (greedy) killed before its plan at step 1
+    and restarted 4 s later, so that it misses plan deadlines (3 s) and is back only after
+    the TG returned: while it is away grid_sim holds the switches, and once it is back it
+    still synchronizes the feeder with the TG, within limits."""
+    sc = variant([("returns_at: \"11:45\"", "returns_at: \"09:30\""), ("end: \"10:00\"", "end: \"11:30\""),
+                  ("plan_deadline_s: 60", "plan_deadline_s: 3"), *PACED[1:]], "tg_return")
+    r = run(sc, 147, "--controller", "greedy", "--kill", "utility", "--kill-at-step", "1", "--restart-after", "4")
+    s = summary(r)
+    rs = restarts(r)
+    check(len(rs) == 1 and rs[0]["who"] == "utility", f"one restart of the utility: {rs}")
+    check("step 1 phase 3: utility missing at the deadline" in (r / "logs/grid_sim.log").read_text(),
+          "grid_sim's log names the utility missing at step 1's plan deadline")
+    plans = sorted({int(p["step"]) for p in rows(r, "ControlPlan.csv")})
+    back = min((k for k in plans if k > 0), default=None)
+    check(back is not None and back >= 3 and plans == [0] + list(range(back, s["steps"])),
+          f"plans at step 0 and from the utility's return (after the TG's, step 2) on, none between: {plans}")
+    closed = {}
+    for w in rows(r, "switches.csv"):
+        closed.setdefault(int(w["step"]), {})[w["switch"]] = w["closed"]
+    # switches.csv holds each step's state before its plan: step 0's plan shows at step 1.
+    check(all(closed[k] == closed[1] for k in range(1, back + 1)),
+          f"no switch moved while no plan came (steps 1-{back - 1})")
+    tg_at = s["tg_synchronized_at"]
+    back_time = f"{9 + back // 4:02d}:{15 * (back % 4):02d}"
+    check(tg_at is not None and tg_at >= back_time, f"the TG synchronized ({tg_at}) once the utility was back ({back_time})")
+    check(s["limit_violations"]["total"] == 0, f"no limit violated: {s['limit_violations']}")
+    print(f"PASS utility back after the TG returned (plans again from step {back}, TG synchronized at {tg_at})")
+
+
 def discovery_restart(phase, domains, *controller):
     """The Discovery Server killed in step 1's PHASE and back once its clients have dropped it
     (the launcher waits its 5 s lease and 2 s more), then house 59 killed at step 7, with the
