@@ -17,6 +17,8 @@ import json
 import pathlib
 import sys
 
+from cli import parse_args
+
 WALL_SUMMARY = ("wall_s", "timing")
 LAUNCHER_FILES = {"node_map.csv"}  # multinode.sh's, not the recorder's
 WALL_MPC = ("median_s", "max_s")
@@ -80,7 +82,7 @@ def main():
     p.add_argument("run_b", type=pathlib.Path)
     p.add_argument("--except-restarts", action="store_true")
     p.add_argument("--except-gap", action="store_true")
-    args = p.parse_args()
+    args = parse_args(p)
     for r in (args.run_a, args.run_b):
         if not (r / "summary.json").is_file():
             print(f"compare_runs.py: {r} holds no summary.json: not a finished run folder", file=sys.stderr)
