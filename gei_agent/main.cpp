@@ -1,6 +1,6 @@
 // gei_agent: one house of the co-simulation.
 //   gei_agent run --scenario S --house ID [--domain D] [--out DIR] [--resume]
-//                 [--absent-steps K-M] [--crash-at K:ranges|operation]
+//                 [--absent-steps K-M] [--crash-at K:ranges|plan|operation]
 //   gei_agent flex --house FILE --at HH:MM --out R.json   (one step offline)
 #include <CLI/CLI.hpp>
 
@@ -37,7 +37,9 @@ int main(int argc, char** argv) {
                 "a restart: go on from the house's checkpoint (OUT/houses/house_ID.state); say so if there is none");
   run->add_option("--absent-steps", absent_steps,
                   "K-M: a reference absence; the house is silent for steps K..M (0-based) and back after");
-  run->add_option("--crash-at", crash_at, "K:ranges or K:operation: kill -9 itself at step K before that phase");
+  run->add_option("--crash-at", crash_at,
+                  "K:ranges, K:plan or K:operation: kill -9 itself at step K before its range, once its range is sent "
+                  "(so that it is away while the plan is made), or before its operation");
   try {
     app.parse(argc, argv);
     if (!absent_steps.empty()) {
@@ -54,7 +56,7 @@ int main(int argc, char** argv) {
         throw CLI::ValidationError("--absent-steps", "'" + absent_steps + "': expected K-M with 0 <= K <= M");
     }
     if (!crash_at.empty()) {
-      const auto c = gei::runtime::parseCrashAt(crash_at, {{"ranges", 2}, {"operation", 4}});
+      const auto c = gei::runtime::parseCrashAt(crash_at, {{"ranges", 2}, {"plan", 3}, {"operation", 4}});
       faults.crash_step = c.step;
       faults.crash_phase = c.phase;
     }

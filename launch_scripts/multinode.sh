@@ -35,7 +35,7 @@
 # are removed on exit, Ctrl-C and failure. Needs root and network namespaces (exit 2).
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,36p' "$0"; }
+usage() { awk 'NR > 1 && /^#/ { print; next } NR > 1 { exit }' "$0"; }  # the header comment
 die() { echo "multinode.sh: $*" >&2; exit 2; }
 fault_die() { die "$1"; }
 source "$root/launch_scripts/lib/process_faults.sh"

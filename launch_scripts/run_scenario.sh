@@ -13,12 +13,12 @@
 #   --kill-house ID --kill-after S   fault injection: kill that agent S seconds after start
 #   --kill WHO --kill-at-step K [--kill-phase P] [--restart-after S]   (repeatable)
 #                             kill -9 at step K (0-based) of WHO: house_ID before its range
-#                             (P = ranges, the default) or its operation (P = operation), the
-#                             utility before its plan (P = plan, the default) or on the clock
-#                             of P = ranges or operation, grid_sim once the
-#                             clock of phase P (ranges, plan, operation) is out, or the
-#                             Discovery Server (`discovery`) once that clock is out (the
-#                             launcher looks every 0.2 s: a shorter phase may be over); restarted
+#                             (P = ranges, the default), once it is sent (P = plan) or before
+#                             its operation (P = operation), the utility before its plan (P =
+#                             plan, the default) or on the clock of P = ranges or operation,
+#                             grid_sim once the clock of phase P is out, or the Discovery
+#                             Server (`discovery`) once that clock is out (a watcher looks
+#                             every 20 ms: a shorter phase may be over); restarted
 #                             S seconds later (with --resume) when --restart-after is given
 #                             (the Discovery Server no sooner than 7 s: its lease run out)
 #   --restart-failed [N]      a house or utility process that dies is restarted with
@@ -37,7 +37,7 @@
 # its PID. Exit code: 0 when every process ended well, else the first failure's code.
 set -uo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-usage() { sed -n '2,35p' "$0"; }
+usage() { awk 'NR > 1 && /^#/ { print; next } NR > 1 { exit }' "$0"; }  # the header comment
 [[ $# -ge 1 ]] || { usage; exit 2; }
 [[ "$1" == -h || "$1" == --help ]] && { usage; exit 0; }
 [[ "$1" != -* ]] || { echo "run_scenario.sh: unknown option '$1' (the SCENARIO file comes first)" >&2; usage >&2; exit 2; }

@@ -139,6 +139,7 @@ void HouseLoop::onClock(const gei::msg::SimClock& clock) {
       out_.done(k, 2, false, "FlexibilityRange rejected by the middleware");
     }
     ranges_done_ = k;
+    if (k == faults_.crash_step && faults_.crash_phase == 3) crash(k, "its dispatch (its range sent)");
   }
 }
 

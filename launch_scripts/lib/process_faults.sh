@@ -27,8 +27,8 @@ fault_arg() {
 }
 
 # fault_check ALLOW_DISCOVERY (1 or 0): every --kill's WHO, step, phase and delay
-# are valid (phases: a house ranges|operation, the utility ranges|plan|operation, grid_sim
-# and the Discovery Server ranges|plan|operation); the defaults filled in.
+# are valid (phases: ranges|plan|operation for a house, the utility, grid_sim and the
+# Discovery Server); the defaults filled in.
 fault_check() {
   local allow_discovery="$1" who r
   for who in "${!kill_step[@]}"; do
@@ -50,8 +50,8 @@ fault_check() {
         fault_die "--kill-phase for the utility expects ranges, plan or operation, got '${kill_phase[$who]}'"
     else
       kill_phase[$who]="${kill_phase[$who]:-ranges}"
-      [[ "${kill_phase[$who]}" == ranges || "${kill_phase[$who]}" == operation ]] ||
-        fault_die "--kill-phase for a house expects ranges or operation, got '${kill_phase[$who]}'"
+      [[ "${kill_phase[$who]}" =~ ^(ranges|plan|operation)$ ]] ||
+        fault_die "--kill-phase for a house expects ranges, plan or operation, got '${kill_phase[$who]}'"
     fi
     r="${kill_restart[$who]:-}"
     [[ -z "$r" || "$r" =~ ^[0-9]+([.][0-9]+)?$ ]] || fault_die "--restart-after expects seconds, got '$r'"

@@ -2,7 +2,7 @@
 """A house that crashes and comes back (issue: any process can crash and come back).
 
 Usage: restart.py TEST. Each test runs the five-house scenario for 6 steps, paced so that
-a kill lands in a known step, over real DDS on its own domain ids (147-179).
+a kill lands in a known step, over real DDS on its own domain ids (129, 130, 133, 147-179).
 """
 import json
 import pathlib
@@ -127,6 +127,24 @@ def test_restart_in_operation():
     print(f"PASS restart in operation ({len(files)} CSV files as without the crash)")
 
 
+def test_restart_in_plan():
+    """Killed once its range at step 2 is sent, so that it is away while the utility plans and
+    dispatches it, and back 0.5 s later: it reads its dispatch from what DDS kept, operates the
+    step once, and the run's files are the fault-free run's."""
+    sc = variant(PACED, "plan")
+    clean = run(sc, 133)
+    r = run(sc, 130, "--kill", f"house_{HOUSE}", "--kill-at-step", "2", "--kill-phase", "plan", "--restart-after", "0.5")
+    log = (r / f"logs/house_{HOUSE}.log").read_text()
+    print(log)  # what the resumed house waited for, if a check fails
+    check("killing itself before its dispatch (its range sent)" in log, "the house killed itself once its range was sent")
+    check(len(restarts(r)) == 1 and "checkpoint after step 1" in restarts(r)[0]["said"], f"restart record: {restarts(r)}")
+    check(summary(r)["absent_houses"] == [], f"never absent: {summary(r)['absent_houses']}")
+    check(private_log(r) == private_log(clean), "its private log equals the fault-free run's")
+    check_rows_unique(r)
+    files = same_apart_from_restarts(clean, r)
+    print(f"PASS restart in plan ({len(files)} CSV files as without the crash)")
+
+
 def test_restart_without_checkpoint():
     """A house restarted without its checkpoint says so and is recorded as new; the run goes on."""
     sc = variant(PACED, "nocheckpoint")
@@ -232,7 +250,7 @@ def test_utility_back_after_tg_return():
     still synchronizes the feeder with the TG, within limits."""
     sc = variant([("returns_at: \"11:45\"", "returns_at: \"09:30\""), ("end: \"10:00\"", "end: \"11:30\""),
                   ("plan_deadline_s: 60", "plan_deadline_s: 3"), *PACED[1:]], "tg_return")
-    r = run(sc, 147, "--controller", "greedy", "--kill", "utility", "--kill-at-step", "1", "--restart-after", "4")
+    r = run(sc, 129, "--controller", "greedy", "--kill", "utility", "--kill-at-step", "1", "--restart-after", "4")
     s = summary(r)
     rs = restarts(r)
     check(len(rs) == 1 and rs[0]["who"] == "utility", f"one restart of the utility: {rs}")
@@ -351,7 +369,8 @@ def test_bad_options():
              (["--kill", "grid_sim", "--kill-at-step", "1", "--kill-phase", "x"], "--kill-phase for grid_sim expects"),
              (["--kill", "discovery", "--kill-at-step", "1", "--secure"], "--kill discovery needs the Discovery Server"),
              (["--kill", "house_59"], "--kill-at-step"),
-             (["--kill", "house_59", "--kill-at-step", "1", "--kill-phase", "plan"], "--kill-phase for a house expects"),
+             (["--kill", "house_59", "--kill-at-step", "1", "--kill-phase", "compute"], "--kill-phase for a house expects"),
+             (["--kill", "discovery", "--kill-at-step", "1", "--kill-phase", "x"], "--kill-phase for discovery expects"),
              (["--kill", "utility", "--kill-at-step", "1", "--kill-phase", "x"], "--kill-phase for the utility expects"),
              (["--restart-after", "3"], "--restart-after goes with --kill"),
              (["--absent-house", "59", "--absent-steps", "3"], "--absent-steps K-M")]
@@ -373,7 +392,7 @@ def test_bad_options():
         ds.terminate()
         ds.wait()
     agent = ROOT / "build/bin/gei_agent"
-    for extra, words in ((["--absent-steps", "2-1"], "expected K-M"), (["--crash-at", "1:plan"], "K:operation or K:ranges"),
+    for extra, words in ((["--absent-steps", "2-1"], "expected K-M"), (["--crash-at", "1:compute"], "K:operation or K:plan or K:ranges"),
                          (["--absent-steps", "3-9"], "the scenario has steps 0..3")):
         p = subprocess.run([str(agent), "run", "--scenario", str(ROOT / "tests/data/scenarios/five_houses.yaml"), "--house", "59",
                             "--domain", "169", *extra], capture_output=True, text=True, timeout=60)
