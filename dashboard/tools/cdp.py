@@ -11,6 +11,7 @@ import base64
 import json
 import os
 import shutil
+import signal
 import socket
 import subprocess
 import tempfile
@@ -58,7 +59,11 @@ class Browser:
         # profile, so that close() removes them with it.
         scratch = os.path.join(self.profile, "tmp")
         os.mkdir(scratch)
-        self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT, env={**os.environ, "TMPDIR": scratch})
+        # Its own process group (its id the browser's PID), so that close() stops the helper
+        # processes Chromium starts too: one still running wrote into the profile after it
+        # was removed, leaving an empty profile folder behind.
+        self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT, env={**os.environ, "TMPDIR": scratch},
+                                     start_new_session=True)
         self.ws = None
         self.next_id = 0
         deadline = time.time() + timeout_s
@@ -135,8 +140,23 @@ class Browser:
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait()
+        self._stop_group()
         self.log.close()
         shutil.rmtree(self.profile, ignore_errors=True)
+
+    def _stop_group(self):
+        """Kills what is left of the browser's process group and waits until it is gone."""
+        try:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            return
+        deadline = time.time() + 5
+        while time.time() < deadline:
+            try:
+                os.killpg(self.proc.pid, 0)
+            except ProcessLookupError:
+                return
+            time.sleep(0.05)
 
     def __enter__(self):
         return self
