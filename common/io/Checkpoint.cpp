@@ -1,8 +1,13 @@
 #include "common/io/Checkpoint.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -12,6 +17,28 @@
 
 namespace gei::io {
 namespace {
+constexpr const char* kHeader = "gei-checkpoint";
+
+// FNV-1a, 64 bits, in hexadecimal: enough to tell a torn record from a whole one.
+std::string checksum(const std::string& s) {
+  uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+// The whole record in one write from offset 0 (mode 0666 less the process's umask).
+void writeAll(const std::string& path, const std::string& record, int flags) {
+  const int fd = ::open(path.c_str(), flags | O_CLOEXEC, 0666);
+  if (fd < 0) throw InputError(path + ": cannot write the checkpoint (" + std::strerror(errno) + ")");
+  const ssize_t n = ::pwrite(fd, record.data(), record.size(), 0);
+  const int write_errno = errno;
+  ::close(fd);
+  if (n != static_cast<ssize_t>(record.size()))
+    throw InputError(path + ": writing the checkpoint failed (" + (n < 0 ? std::strerror(write_errno) : "short write") + ")");
+}
+
 std::string hex(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%a", v);
@@ -53,14 +80,14 @@ std::string CheckpointWriter::text() const {
 }
 
 void CheckpointWriter::save(const std::string& path) const {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) throw InputError(tmp + ": cannot write the checkpoint");
-    out << text();
-    out.flush();
-    if (!out) throw InputError(tmp + ": writing the checkpoint failed");
+  const std::string body = text();
+  const std::string record = std::string(kHeader) + " " + std::to_string(body.size()) + " " + checksum(body) + "\n" + body;
+  if (record.size() <= kInPlaceBytes) {
+    writeAll(path, record, O_WRONLY | O_CREAT);
+    return;
   }
+  const std::string tmp = path + ".tmp";
+  writeAll(tmp, record, O_WRONLY | O_CREAT | O_TRUNC);
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw InputError(path + ": cannot replace the checkpoint (" + ec.message() + ")");
@@ -71,7 +98,19 @@ CheckpointReader CheckpointReader::load(const std::string& path) {
   if (!in || !std::filesystem::is_regular_file(path)) throw InputError(path + ": cannot read the checkpoint (not a readable file)");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse(ss.str(), path);
+  const std::string file = ss.str();
+  const auto eol = file.find('\n');
+  std::istringstream header(file.substr(0, eol));
+  std::string tag, sum;
+  long long bytes = -1;
+  header >> tag >> bytes >> sum;
+  if (eol == std::string::npos || tag != kHeader || bytes < 0 || sum.empty())
+    throw InputError(path + ": not a checkpoint (expected a first line '" + kHeader + " <bytes> <checksum>')");
+  const std::string body = file.substr(eol + 1, static_cast<size_t>(bytes));
+  if (body.size() != static_cast<size_t>(bytes) || checksum(body) != sum)
+    throw InputError(path + ": the checkpoint is torn or altered (its " + std::to_string(bytes) +
+                     " bytes do not match the header's checksum)");
+  return parse(body, path);
 }
 
 CheckpointReader CheckpointReader::parse(const std::string& text, const std::string& origin) {
