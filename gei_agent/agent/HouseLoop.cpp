@@ -30,8 +30,8 @@ HouseLoop::HouseLoop(const scenario::Scenario& s, int house_id, HouseBehaviour& 
       // transport delay is waited for.
       sample_wait_(std::min(10.0, s.runtime.phase_deadline_s / 2)) {
   if (!out_dir.empty()) {
-    // A folder per house: its checkpoint is replaced (create and rename) after every step,
-    // and in one folder shared by a node's houses those would queue on the folder's lock.
+    // A folder per house: what a house writes after every step stays out of the other
+    // houses' way (file creation in one folder shared by a node's houses queued on its lock).
     const std::string houses = out_dir + "/houses", mine = houses + "/house_" + std::to_string(house_id);
     std::filesystem::create_directories(mine);
     // Owner only, also where the folders were there before this process (main sets the umask).
