@@ -2,9 +2,11 @@
 //   gei_agent run --scenario S --house ID [--domain D] [--out DIR] [--resume]
 //                 [--absent-steps K-M] [--crash-at K:ranges|plan|operation]
 //   gei_agent flex --house FILE --at HH:MM --out R.json   (one step offline)
+//   gei_agent spawn --exits FILE   (starts houses by fork on request: common/runtime/Spawner.h)
 #include <CLI/CLI.hpp>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <iostream>
 
@@ -13,6 +15,7 @@
 #include "common/core/ExitCode.h"
 #include "common/runtime/CrashAt.h"
 #include "common/runtime/Node.h"
+#include "common/runtime/Spawner.h"
 #include "common/scenario/ScenarioLoader.h"
 #include "gei_agent/agent/AgentApp.h"
 #include "gei_agent/agent/GeiHouseAgent.h"
@@ -21,9 +24,14 @@
 #include "gei_agent/house/FlexCommand.h"
 #include "gei_agent/house/HouseParams.h"
 
-int main(int argc, char** argv) {
+int houseMain(int argc, const char* const* argv) {
   CLI::App app{"gei_agent: a house with or without Grid Edge Intelligence"};
   app.require_subcommand(1);
+  std::string exits_file;
+  auto* spawn = app.add_subcommand(
+      "spawn", "start houses by fork, one per request line on stdin (NETNS, OUTPUT, NAME=VALUE..., --, "
+               "run ARGS... separated by tabs); answers each with the child's PID");
+  spawn->add_option("--exits", exits_file, "file each ended child is appended to as 'PID EXIT_CODE'")->required();
   gei::runtime::NodeOptions node;
   int house_id = -1;
   auto* run = app.add_subcommand("run", "run one house in the lockstep co-simulation");
@@ -63,6 +71,13 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return gei::commandLineExitCode(app, e);
   }
+  if (spawn->parsed()) {
+    return gei::runtime::serveSpawns(STDIN_FILENO, STDOUT_FILENO, exits_file, [](const std::vector<std::string>& args) {
+      std::vector<const char*> child_argv{"gei_agent"};
+      for (const auto& a : args) child_argv.push_back(a.c_str());
+      return houseMain(static_cast<int>(child_argv.size()), child_argv.data());
+    });
+  }
   if (!run->parsed()) return flex_exit_code;
   // What a house writes (its log, its private log) is its owner's only: files 0600,
   // folders 0700. Other users of the machine stay out; houses of one run share a user.
@@ -99,3 +114,5 @@ int main(int argc, char** argv) {
     return agent.run(stop);
   });
 }
+
+int main(int argc, char** argv) { return houseMain(argc, argv); }

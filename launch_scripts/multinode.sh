@@ -39,6 +39,7 @@ usage() { awk 'NR > 1 && /^#/ { print; next } NR > 1 { exit }' "$0"; }  # the he
 die() { echo "multinode.sh: $*" >&2; exit 2; }
 fault_die() { die "$1"; }
 source "$root/launch_scripts/lib/process_faults.sh"
+source "$root/launch_scripts/lib/spawner.sh"
 [[ $# -ge 1 ]] || { usage; exit 2; }
 case "$1" in -h|--help) usage; exit 0 ;; esac
 [[ "$1" != -* ]] || { echo "multinode.sh: unknown option '$1' (the SCENARIO file comes first)" >&2; usage >&2; exit 2; }
@@ -120,6 +121,7 @@ cleanup() {
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
   sleep 1
   for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  spawner_close  # the spawner ends once its children are gone
   wait 2>/dev/null
   # What crossed each node's link (bridge side: rx is what the node sent).
   if (( links_made > 0 )) && [[ -d "$out/logs" ]]; then
@@ -245,13 +247,21 @@ start() {  # node, name, dir, command...  (a restart repeats them, with --resume
   # $!): cheaper than `ip netns exec` + env, which remount /sys and exec twice more.
   # Node 0's processes talk to each other over its loopback; a house node's only peers are
   # on node 0, and a loopback socket there would refuse every send (Participant.cpp).
-  local nic="${node_addr[k]}"
+  local nic="${node_addr[k]}" pid
   [[ $k -eq 0 ]] && nic+=",127.0.0.1"
-  ( export "${how[@]}" GEI_DDS_INTERFACE="$nic"
-    exec nsenter --net="/run/netns/gei${tag}-n$k" "$@" ) > "$dir/logs/$name.out" 2>&1 &
-  pids+=($!)
-  pid_name[$!]="$name"
-  pid_out[$!]="$dir/logs/$name.out"
+  if [[ -n "$spawner_to" && "$1" == "$bin/gei_agent" ]]; then
+    shift
+    spawner_start "/run/netns/gei${tag}-n$k" "$dir/logs/$name.out" "${how[@]}" GEI_DDS_INTERFACE="$nic" -- "$@" ||
+      fail "cannot start $name through the spawner"
+    pid=$spawned_pid
+  else
+    ( export "${how[@]}" GEI_DDS_INTERFACE="$nic"
+      exec nsenter --net="/run/netns/gei${tag}-n$k" "$@" ) > "$dir/logs/$name.out" 2>&1 &
+    pid=$!
+  fi
+  pids+=($pid)
+  pid_name[$pid]="$name"
+  pid_out[$pid]="$dir/logs/$name.out"
 }
 if [[ $secure -eq 1 ]]; then
   # The CA and governance are public: copied to each house node once, before anything
@@ -283,12 +293,15 @@ until grep -qs "waiting for" "$out/logs/grid_sim.log" && grep -qs "DDS:" "$out/l
   (( SECONDS < hubs_until )) || { echo "multinode: grid_sim or the utility not set up after 60 s; starting the houses anyway" >&2; break; }
   sleep 0.1
 done
+# The houses come from one spawner (lib/spawner.sh); a restart later is a process of its own.
+spawner_open "$bin/gei_agent" "$out/logs/spawned_exits.txt"
 for h in $houses; do
   k=${node_of[$h]}
   house_crash=()
   [[ -n "${kill_step[house_$h]+x}" ]] && house_crash=($(crash_opt "house_$h"))
   start "$k" "house_$h" "$out/nodes/$k" "$bin/gei_agent" run "${common[@]}" --out "$out/nodes/$k" --house "$h" "${house_crash[@]}"
 done
+spawner_close
 echo "multinode: $nodes nodes on $subnet.0/24 (namespaces gei${tag}-*), grid_sim and utility on node 0, $(wc -w <<< "$houses") houses on nodes 1..$((nodes - 1)); results in $out"
 
 # Faults on a node's link.
@@ -337,11 +350,11 @@ for p in "${pids[@]}"; do
   while kill -0 "$p" 2>/dev/null && [[ $SECONDS -lt $deadline ]]; do sleep 0.2; done
   if kill -0 "$p" 2>/dev/null; then
     echo "multinode: ${pid_name[$p]} did not stop after the run; killing it" >&2
-    kill -KILL "$p" 2>/dev/null; wait "$p" 2>/dev/null
+    kill -KILL "$p" 2>/dev/null; proc_rc "$p"
     [[ $rc -eq 0 && -z "$cut_node$loss_node" ]] && rc=1
     continue
   fi
-  wait "$p"; prc=$?
+  proc_rc "$p"; prc=$?
   name="${pid_name[$p]}"
   [[ -n "${kill_step[$name]+x}" && -z "${kill_restart[$name]:-}" ]] && continue  # killed on purpose, not back
   if [[ $prc -ne 0 && $rc -eq 0 && -z "$cut_node$loss_node" ]]; then

@@ -48,6 +48,7 @@ absent_house=""; absent_steps=""
 fault_die() { echo "run_scenario.sh: $1" >&2; exit 2; }
 # Kills by process name (--kill is repeatable; the options after it set its step, phase, restart).
 source "$root/launch_scripts/lib/process_faults.sh"
+source "$root/launch_scripts/lib/spawner.sh"
 while [[ $# -gt 0 ]]; do
   fault_arg "$@"
   (( fault_used > 0 )) && { shift "$fault_used"; continue; }

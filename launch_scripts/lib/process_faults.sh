@@ -1,7 +1,7 @@
 # Process kills and restarts for the launchers (sourced by run_scenario.sh and multinode.sh):
 #   --kill WHO --kill-at-step K [--kill-phase P] [--restart-after S]   (repeatable)
 #   --restart-failed [N]
-# The caller defines `fault_die MESSAGE` (exit 2 with its name), `start ARGS...` (starts a
+# The caller sources lib/spawner.sh (proc_rc) and defines `fault_die MESSAGE` (exit 2 with its name), `start ARGS...` (starts a
 # process; it records `cmd_of[NAME]` as its own quoted ARGS so that a restart repeats
 # them), the arrays `pids` and `pid_name`, and `out` (DIR/logs/restarts.log is written).
 declare -A kill_step=() kill_phase=() kill_restart=() cmd_of=() restarts_of=()
@@ -105,7 +105,7 @@ fault_supervise() {
       name="${pid_name[$p]}"
       [[ "$name" == house_* || "$name" == utility ]] || continue
       kill -0 "$p" 2>/dev/null && continue
-      wait "$p" 2>/dev/null; prc=$?
+      proc_rc "$p"; prc=$?
       [[ $prc -eq 0 ]] && { drop_pid "$p"; continue; }
       if [[ -n "${kill_restart[$name]:-}" && ${restarts_of[$name]:-0} -eq 0 ]]; then
         sleep "${kill_restart[$name]}"

@@ -1,0 +1,1 @@
+gei_test(test_runtime_spawner SOURCES SpawnerTest.cpp DEPS gei_runtime LABELS unit)
