@@ -97,6 +97,7 @@ cleanup() {
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
   sleep 1
   for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  spawner_close  # the spawner ends once its children are gone
   [[ -n "$ds_pid" ]] && kill -TERM "$ds_pid" 2>/dev/null
   [[ "${ds_watch_pid:-}" =~ ^[0-9]+$ ]] && kill -TERM "$ds_watch_pid" 2>/dev/null
   wait 2>/dev/null
@@ -135,21 +136,32 @@ elif [[ "$discovery" == server ]]; then
 fi
 
 start() {  # name, command...  (a restart of the same name keeps its participant id)
-  local name="$1"; shift
+  local name="$1" pid env=(); shift
   cmd_of[$name]="$(printf '%q ' "$name" "$@")"
   if [[ "$discovery" == unicast ]]; then
-    export GEI_DDS_PARTICIPANT_ID=${layout_id[$name]} GEI_DDS_PEERS="${layout_peers[$name]}"
-    export GEI_DDS_GROUPS="${layout_groups[$name]:-}"
+    env=(GEI_DDS_PARTICIPANT_ID="${layout_id[$name]}" GEI_DDS_PEERS="${layout_peers[$name]}"
+         GEI_DDS_GROUPS="${layout_groups[$name]:-}")
+    export "${env[@]}"
   fi
-  "$@" >> "$out/logs/$name.out" 2>&1 &
-  pids+=($!)
-  pid_name[$!]="$name"
+  if [[ -n "$spawner_to" && "$1" == "$bin/gei_agent" ]]; then
+    shift
+    spawner_start - "$out/logs/$name.out" "${env[@]}" -- "$@" ||
+      { echo "run_scenario.sh: cannot start $name through the spawner" >&2; cleanup; exit 1; }
+    pid=$spawned_pid
+  else
+    "$@" >> "$out/logs/$name.out" 2>&1 &
+    pid=$!
+  fi
+  pids+=($pid)
+  pid_name[$pid]="$name"
 }
 common=(--scenario "$scenario" --domain "$domain" --out "$out")
 start grid_sim "$bin/grid_sim" run "${common[@]}" $(crash_opt grid_sim)
 gs_pid=${pids[0]}
 fault=($(crash_opt utility))
 start utility "$bin/utility_controller" run "${common[@]}" ${controller:+--controller "$controller"} "${utility_opts[@]}" "${fault[@]}"
+# The houses come from one spawner (lib/spawner.sh); a restart later is a process of its own.
+spawner_open "$bin/gei_agent" "$out/logs/spawned_exits.txt"
 n=0
 for h in $houses; do
   [[ "$h" == "$skip_house" ]] && { echo "fault injection: house $h not started" > "$out/logs/house_$h.out"; continue; }
@@ -158,6 +170,7 @@ for h in $houses; do
   start "house_$h" "$bin/gei_agent" run "${common[@]}" --house "$h" "${fault[@]}"
   n=$((n + 1))
 done
+spawner_close
 echo "run_scenario: grid_sim, utility and $n houses started (domain $domain, discovery $discovery); results in $out"
 
 killed_pid=""
@@ -214,11 +227,11 @@ for p in "${pids[@]}"; do
   while kill -0 "$p" 2>/dev/null && [[ $SECONDS -lt $deadline ]]; do sleep 0.2; done
   if kill -0 "$p" 2>/dev/null; then
     echo "run_scenario: ${pid_name[$p]} did not stop after the run; killing it" >&2
-    kill -KILL "$p" 2>/dev/null; wait "$p" 2>/dev/null
+    kill -KILL "$p" 2>/dev/null; proc_rc "$p"
     [[ $rc -eq 0 ]] && rc=1
     continue
   fi
-  wait "$p"; prc=$?
+  proc_rc "$p"; prc=$?
   name="${pid_name[$p]}"
   if [[ $prc -ne 0 && "$p" != "$killed_pid" && ( -z "${kill_step[$name]+x}" || -n "${kill_restart[$name]:-}" ) ]]; then
     echo "run_scenario: ${pid_name[$p]} failed with exit code $prc (log: $out/logs/${pid_name[$p]}.log)" >&2
@@ -227,5 +240,6 @@ for p in "${pids[@]}"; do
 done
 [[ -n "$ds_pid" ]] && { kill -TERM "$ds_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null; }
 [[ "$ds_watch_pid" =~ ^[0-9]+$ ]] && { kill -TERM "$ds_watch_pid" 2>/dev/null; wait "$ds_watch_pid" 2>/dev/null; }
+[[ -n "$spawner_pid" ]] && wait "$spawner_pid" 2>/dev/null  # its houses have ended: so does it
 trap - INT TERM
 exit $rc

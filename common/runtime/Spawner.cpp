@@ -38,7 +38,7 @@ void writeAll(int fd, const std::string& s) {
 
 // In the child: its namespace, output and environment, then its main. Never returns.
 [[noreturn]] void becomeChild(const SpawnRequest& r, const ChildMain& child_main) {
-  const int out = ::open(r.output.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  const int out = ::open(r.output.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0666);
   if (out < 0) _exit(126);
   ::dup2(out, STDOUT_FILENO);
   ::dup2(out, STDERR_FILENO);

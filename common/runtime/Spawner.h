@@ -11,7 +11,7 @@
 // Requests come one per line on `in`, fields separated by tabs:
 //   NETNS <TAB> OUTPUT <TAB> [NAME=VALUE <TAB>]... -- <TAB> ARG [<TAB> ARG]...
 // NETNS is a network namespace file (/run/netns/NAME) the child joins, or "-"; OUTPUT the
-// file its stdout and stderr go to (truncated); NAME=VALUE set in its environment; ARGs
+// file its stdout and stderr are appended to; NAME=VALUE set in its environment; ARGs
 // its command line after the program name. For each line the spawner answers on `out`
 // with the child's PID, or "error: WHY". Each child that ends is appended to `exits_file`
 // as "PID EXIT_CODE" (128 + the signal for a killed one, as a shell says). When `in` ends,
