@@ -16,6 +16,7 @@ import math
 import os
 import pathlib
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -87,7 +88,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sizes", default="1,2,4", help="houses per load bus, comma separated (1..6)")
-    ap.add_argument("--out", type=pathlib.Path, help="keep the runs here (default: a temporary folder)")
+    ap.add_argument("--out", type=pathlib.Path, help="keep the runs here (default: a temporary folder, removed at the end unless a run failed)")
     ap.add_argument("--bin", type=pathlib.Path, default=ROOT / "build/bin", help="the executables")
     ap.add_argument("--only", choices=("coordination", "mpc"), help="one of the two runs per size")
     ap.add_argument("--discovery", choices=("server", "unicast"), default="server",
@@ -110,6 +111,20 @@ def main():
     how = ["--secure"] if a.secure else ["--discovery", a.discovery]
     print(f"bench_scale: {time.strftime('%Y-%m-%d %H:%M')}, {os.cpu_count()} cores, load {loadavg()}; "
           f"{'secured' if a.secure else a.discovery + ' discovery'}; runs in {out}")
+    # A temporary folder goes at the end unless a run failed (its logs are then kept).
+    failed = []
+    try:
+        measure(a, sizes, out, how, failed)
+    finally:
+        if a.out is None and not failed:
+            shutil.rmtree(out, ignore_errors=True)
+        elif failed:
+            print(f"bench_scale: kept {out} for the failed run(s)")
+    print(f"bench_scale: done, load {loadavg()}")
+    return 1 if failed else 0
+
+
+def measure(a, sizes, out, how, failed):
     for k in sizes:
         houses = 85 * k
         nodes = 1 + math.ceil(houses / HOUSES_PER_NODE)
@@ -119,6 +134,7 @@ def main():
             rc, wall, s, pss, n, _ = run(sc, out / f"coord_x{k}", nodes, a.bin, how, every_s=3.0)
             if rc != 0 or s is None:
                 print(f"  coordination run failed (exit code {rc}); logs in {out / f'coord_x{k}'}")
+                failed.append(k)
             else:
                 ph = s["timing"]["phase_wall_s"]
                 per = ", ".join(f"{name} {1000 * ph[name] / s['steps']:.0f} ms" for name in ("ranges", "plan", "operation"))
@@ -132,6 +148,7 @@ def main():
             rc, wall, s, pss, n, cpu = run(sc, run_dir, nodes, a.bin, how, every_s=0.5)
             if rc != 0 or s is None:
                 print(f"  MPC run failed (exit code {rc}); logs in {run_dir}")
+                failed.append(k)
                 continue
             size = ""
             log = run_dir / "logs/utility.log"
@@ -146,8 +163,6 @@ def main():
                   f"max {mpc.get('max_s', float('nan')):.1f} s; house CPU {per_step:.0f} ms per step (median); "
                   f"{n} processes, PSS {pss / 1024 / 1024:.2f} GiB; wall {wall:.0f} s; restored {s['restored_load_kwh']:.1f} kWh; "
                   f"violations {s['limit_violations']['total']}; absent {len(s['absent_houses'])}")
-    print(f"bench_scale: done, load {loadavg()}")
-    return 0
 
 
 if __name__ == "__main__":
