@@ -5,6 +5,7 @@
 #include <spdlog/sinks/stdout_sinks.h>
 
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -36,6 +37,13 @@ std::shared_ptr<spdlog::logger> makeLogger(const std::string& name, const std::s
   logger->set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
   logger->flush_on(spdlog::level::info);
   return logger;
+}
+
+void exitFinishedRun(spdlog::logger& log, int code) {
+  log.info("leaving without deleting the DDS participants (see common/runtime/Node.h)");
+  log.flush();
+  std::fflush(nullptr);
+  std::_Exit(code);
 }
 
 std::string dataDir() {

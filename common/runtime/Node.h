@@ -34,6 +34,16 @@ struct NodeOptions {
 // -> 2, anything else -> 1, each logged with its message.
 int runLogged(spdlog::logger& log, const std::function<int()>& body);
 
+// Ends a process whose run has finished (its files written) without deleting its DDS
+// participants, so that they do not announce their leaving. Fast DDS 2.9 (Debian's build
+// keeps its assertions) aborts a process now and then when many of its remote participants
+// announce their leaving at once: a remote participant's lease timer can fire on the proxy
+// that the announcement has just released (PDP::check_remote_participant_liveliness
+// asserts on its GUID), 1 run in about 25 at 340 houses. A participant that leaves silently
+// is dropped by lease on the event thread, which does not race with itself. Flushes the
+// log and the standard streams, then _Exit(code): no destructor runs.
+[[noreturn]] void exitFinishedRun(spdlog::logger& log, int code);
+
 // Adds --scenario, --domain, --qos and --out to a (sub)command.
 void addNodeOptions(CLI::App& app, NodeOptions& options);
 // Fills defaults after parsing.

@@ -14,6 +14,7 @@
 #include "common/dds/ClockPartitions.h"
 #include "common/dds/Endpoints.h"
 #include "common/dds/StepDoneWriter.h"
+#include "common/runtime/Node.h"
 #include "idl/GeiTopicsPubSubTypes.h"
 
 namespace gei::agent {
@@ -181,6 +182,8 @@ int AgentApp::run(const std::atomic<bool>& stop) {
   }
   if (const int n = bus->status_in.foreignSamples() + bus->dispatch_in.foreignSamples(); n > 0)
     log_->warn("{} samples on this house's topics carried another house's id and were dropped", n);
+  // A finished run leaves silently: 340 houses saying goodbye at once can abort a hub.
+  if (rc == kExitOk) runtime::exitFinishedRun(*log_, rc);
   std::lock_guard<std::mutex> lock(mutex);
   closed = true;  // callbacks still in flight return at once; the readers go next
   return rc;

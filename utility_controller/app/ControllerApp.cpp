@@ -17,6 +17,7 @@
 #include "common/dds/Endpoints.h"
 #include "common/dds/SampleQueue.h"
 #include "common/dds/StepDoneWriter.h"
+#include "common/runtime/Node.h"
 #include "idl/GeiTopicsPubSubTypes.h"
 
 namespace gei::controller {
@@ -199,7 +200,8 @@ int ControllerApp::run(const std::atomic<bool>& stop) {
       if (const int n = range_in.reader().foreignSamples(); n > 0)
         log_->warn("{} ranges came on one house's topic under another house's id and were dropped", n);
       log_->info("run finished");
-      return kExitOk;
+      // Silently: the utility's goodbye to grid_sim's participants can abort grid_sim.
+      runtime::exitFinishedRun(*log_, kExitOk);
     }
     if (clock_in.reader().matched() == 0) {
       // A cut link or a restart: wait for the clock to come back, up to the grace.
