@@ -168,12 +168,6 @@ class Reader {
     }
     return out;
   }
-  // Number of live matched writers (liveliness): 0 after the writer's process died.
-  int aliveWriters() const {
-    eprosima::fastdds::dds::LivelinessChangedStatus st;
-    reader_->get_liveliness_changed_status(st);
-    return st.alive_count;
-  }
   int matched() const {
     eprosima::fastdds::dds::SubscriptionMatchedStatus st;
     reader_->get_subscription_matched_status(st);
@@ -217,7 +211,6 @@ class HouseReader {
       if (auto own = ownOnly(std::move(all)); !own.empty()) f(std::move(own));
     });
   }
-  int aliveWriters() const { return reader_.aliveWriters(); }
   int matched() const { return reader_.matched(); }
   int houseId() const { return house_id_; }
   // Samples that came on this house's topic under another house's key, dropped: a

@@ -153,8 +153,9 @@ int AgentApp::run(const std::atomic<bool>& stop) {
         break;
       }
     }
-    // Liveliness is read outside the mutex: the reader's lock is never taken under it.
-    const bool gone = bus->clock_in.aliveWriters() == 0 && bus->clock_in.matched() == 0;
+    // grid_sim is gone when its clock writer is unmatched (it left, or its participant's
+    // lease ran out). Read outside the mutex: the reader's lock is never taken under it.
+    const bool gone = bus->clock_in.matched() == 0;
     feed([&] { loop.onTimer(steady_clock::now() - started, gone); });
 
     // Counted absent although it keeps saying "back": a new participant, as at start-up

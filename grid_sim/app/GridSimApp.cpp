@@ -279,9 +279,10 @@ class FeederRun {
 
   // Once the phase's clock is out: said in the log (a launcher acts on the Discovery
   // Server in a chosen phase by it), and the fault injection (--crash-at: kill -9 of itself).
-  void clockOut(int k, int phase) {
+  void clockOut(int k, int phase, steady_clock::time_point writing_since) {
     static const char* const kPhaseNames[] = {"", "", "ranges", "plan", "operation"};
-    log_.info("step {} {}: clock out", k, kPhaseNames[phase]);
+    log_.info("step {} {}: clock out, {:.1f} ms into the phase", k, kPhaseNames[phase],
+              duration<double, std::milli>(steady_clock::now() - writing_since).count());
     if (k != faults_.crash_step || phase != faults_.crash_phase) return;
     log_.warn("step {} phase {}: --crash-at: killing itself", k, phase);
     log_.flush();
@@ -400,7 +401,7 @@ class FeederRun {
   Stage ranges() {
     const auto t0 = steady_clock::now();
     publishClock(w_.k, 2);
-    clockOut(w_.k, 2);
+    clockOut(w_.k, 2, t0);
     if (!await(w_.k, 2, liveHouses(), lockstep::Completion::kSample, s_.runtime.phase_deadline_s)) return Stage::kStopped;
     st_.phase_s[2] += duration<double>(steady_clock::now() - t0).count();
     return Stage::kPlan;
@@ -410,7 +411,7 @@ class FeederRun {
   Stage plan() {
     const auto t0 = steady_clock::now();
     publishClock(w_.k, 3);
-    clockOut(w_.k, 3);
+    clockOut(w_.k, 3, t0);
     if (st_.utility_alive &&
         !await(w_.k, 3, {kUtility}, lockstep::Completion::kStepDoneAndSample, s_.runtime.plan_deadline_s))
       return Stage::kStopped;
@@ -483,7 +484,7 @@ class FeederRun {
       rec.status[h.id] = ms;
     }
     publishClock(k, 4);
-    clockOut(k, 4);
+    clockOut(k, 4, t0);
     if (!await(k, 4, liveHouses(), lockstep::Completion::kSample, s_.runtime.phase_deadline_s)) return Stage::kStopped;
     st_.phase_s[4] += duration<double>(steady_clock::now() - t0).count();
     return Stage::kCompute;
