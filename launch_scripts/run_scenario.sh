@@ -120,9 +120,15 @@ if [[ "$discovery" == unicast ]]; then
 elif [[ "$discovery" == server ]]; then
   # The server binary itself (not the fastdds python wrapper), so that its PID is the
   # process to stop.
-  start_discovery() { fast-discovery-server -i 0 -l 127.0.0.1 -p "$ds_port" -x "$root/data/dds/discovery_server.xml" >> "$out/logs/discovery_server.out" 2>&1 & ds_pid=$!; }
-  start_discovery
+  # A restarted server comes back under server id 1 (a new GUID prefix), which the clients
+  # know of from the start: common/dds/Participant.cpp says why.
+  start_discovery() {  # SERVER_ID
+    fast-discovery-server -i "$1" -l 127.0.0.1 -p "$ds_port" -x "$root/data/dds/discovery_server.xml" >> "$out/logs/discovery_server.out" 2>&1 &
+    ds_pid=$!
+  }
+  start_discovery 0
   export GEI_DISCOVERY_SERVER="127.0.0.1:$ds_port"
+  if [[ -n "${kill_restart[discovery]:-}" ]]; then export GEI_DISCOVERY_SERVER_IDS=0,1; fi
   sleep 0.5
   # A server that cannot listen exits at once: the port is taken, most likely by another
   # run on the same domain, whose participants this run's would then meet.
@@ -193,14 +199,14 @@ discovery_fault() {
     wait "$ds_watch_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null
     ds_watch_pid=done; ds_killed_at=$SECONDS
   fi
-  # Back no sooner than its clients have dropped the dead one (its 5 s lease, and 2 s):
-  # data/dds/discovery_server.xml says why.
+  # Back no sooner than its clients have dropped the dead one (its 5 s lease, and 2 s), and
+  # under the other server id (data/dds/discovery_server.xml, common/dds/Participant.cpp).
   local asked=${kill_restart[discovery]:-0} after
   after=${asked%.*}
   (( after < ds_restart_min_s )) && after=$ds_restart_min_s
   if [[ -n "$ds_killed_at" && "$ds_killed_at" != done && -n "${kill_restart[discovery]:-}" ]] &&
      (( SECONDS - ds_killed_at >= after )); then
-    start_discovery
+    start_discovery 1
     ds_killed_at=done
     echo "$(date -u +%H:%M:%S) discovery server restarted (1) after $after s (asked $asked s; at least $ds_restart_min_s, its lease run out)" >> "$out/logs/restarts.log"
   fi

@@ -33,35 +33,6 @@ void loadProfilesOnce(const std::string& file) {
   }
   loaded = file;
 }
-// GEI_DISCOVERY_SERVER=host:port (set by the launcher) makes this participant a client
-// of the Fast DDS Discovery Server with the default server id 0.
-void useDiscoveryServer(DomainParticipantQos& qos, const std::string& address) {
-  const auto colon = address.rfind(':');
-  if (colon == std::string::npos) {
-    throw std::runtime_error("GEI_DISCOVERY_SERVER='" + address + "': expected host:port");
-  }
-  const std::string host = address.substr(0, colon);
-  int port = 0;
-  try {
-    port = std::stoi(address.substr(colon + 1));
-  } catch (...) {
-    port = -1;
-  }
-  if (port <= 0 || port > 65535) {
-    throw std::runtime_error("GEI_DISCOVERY_SERVER='" + address + "': expected a port in 1-65535");
-  }
-  eprosima::fastrtps::rtps::RemoteServerAttributes server;
-  // The GUID prefix `fastdds discovery -i 0` uses.
-  server.ReadguidPrefix("44.53.00.5f.45.50.52.4f.53.49.4d.41");
-  eprosima::fastrtps::rtps::Locator_t locator;
-  eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, host);
-  locator.port = static_cast<uint32_t>(port);
-  server.metatrafficUnicastLocatorList.push_back(locator);
-  auto& discovery = qos.wire_protocol().builtin.discovery_config;
-  discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
-  discovery.m_DiscoveryServers.push_back(server);
-}
-
 const char* env(const char* name) {
   const char* v = std::getenv(name);
   return v != nullptr && *v != 0 ? v : nullptr;
@@ -79,6 +50,56 @@ std::vector<std::string> splitCommas(const std::string& text) {
   }
   return out;
 }
+
+// GEI_DISCOVERY_SERVER=host:port (set by the launcher) makes this participant a client
+// of the Fast DDS Discovery Server there, with server id 0 or, with
+// GEI_DISCOVERY_SERVER_IDS=0,1,..., any of those ids (`fast-discovery-server -i ID`; its
+// GUID prefix carries the id). The launchers give a restarted server the next id: a client
+// keeps the last sequence number it took from a server dropped by lease, so a server back
+// under the same GUID, counting from 1 again, had its endpoint announcements ignored until
+// its count passed the old one (a restarted house's readers unknown to a hub for 50 s).
+void useDiscoveryServer(DomainParticipantQos& qos, const std::string& address, const std::string& ids) {
+  const auto colon = address.rfind(':');
+  if (colon == std::string::npos) {
+    throw std::runtime_error("GEI_DISCOVERY_SERVER='" + address + "': expected host:port");
+  }
+  const std::string host = address.substr(0, colon);
+  int port = 0;
+  try {
+    port = std::stoi(address.substr(colon + 1));
+  } catch (...) {
+    port = -1;
+  }
+  if (port <= 0 || port > 65535) {
+    throw std::runtime_error("GEI_DISCOVERY_SERVER='" + address + "': expected a port in 1-65535");
+  }
+  eprosima::fastrtps::rtps::Locator_t locator;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, host);
+  locator.port = static_cast<uint32_t>(port);
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+  for (const auto& text : splitCommas(ids)) {
+    int id = -1;
+    size_t used = 0;
+    try {
+      id = std::stoi(text, &used);
+    } catch (...) {
+      used = 0;
+    }
+    if (used != text.size() || id < 0 || id > 255)
+      throw std::runtime_error("GEI_DISCOVERY_SERVER_IDS='" + ids + "': expected server ids 0-255 separated by commas");
+    char prefix[40];
+    // The GUID prefix `fast-discovery-server -i ID` uses.
+    std::snprintf(prefix, sizeof prefix, "44.53.%02x.5f.45.50.52.4f.53.49.4d.41", id);
+    eprosima::fastrtps::rtps::RemoteServerAttributes server;
+    server.ReadguidPrefix(prefix);
+    server.metatrafficUnicastLocatorList.push_back(locator);
+    discovery.m_DiscoveryServers.push_back(server);
+  }
+  if (discovery.m_DiscoveryServers.empty())
+    throw std::runtime_error("GEI_DISCOVERY_SERVER_IDS='" + ids + "': no server id in it");
+}
+
 
 // GEI_DDS_INTERFACE=ADDRESS[,ADDRESS...] (set by multinode.sh) binds the profile's UDPv4
 // transports to those interfaces only (the profile has no shared memory, which would let
@@ -259,7 +280,8 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
     useUnicastDiscovery(qos, options.domain_id, id, peers, own_address);
     description_ = "unicast discovery as RTPS participant " + std::to_string(id) + " (" + std::to_string(peers.size()) + " peers)";
   } else if (const char* ds = env("GEI_DISCOVERY_SERVER")) {
-    useDiscoveryServer(qos, ds);
+    const char* ids = env("GEI_DISCOVERY_SERVER_IDS");
+    useDiscoveryServer(qos, ds, ids != nullptr ? ids : "0");
     description_ = std::string("Discovery Server ") + ds;
   } else {
     description_ = "simple discovery";

@@ -4,8 +4,12 @@
 
 #include "common/dds/Participant.h"
 
+#include <cstdlib>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace {
 constexpr int kDomain = 173;
@@ -36,4 +40,33 @@ TEST(dds_Participant, AFixedPortInsideTheEphemeralRangeIsRefused) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("ephemeral port range"), std::string::npos) << e.what();
   }
+}
+
+// A restarted Discovery Server comes back under the next server id (Participant.cpp says
+// why): a client lists every id it may meet, each with the GUID prefix of its id.
+TEST(dds_Participant, ListsEveryDiscoveryServerIdItIsGiven) {
+  ::setenv("GEI_DISCOVERY_SERVER", "127.0.0.1:11999", 1);
+  ::setenv("GEI_DISCOVERY_SERVER_IDS", "0,1", 1);
+  {
+    gei::dds::Participant p({kDomain, "house_1", kQos});
+    const auto& servers = p.domain().get_qos().wire_protocol().builtin.discovery_config.m_DiscoveryServers;
+    ASSERT_EQ(servers.size(), 2u);
+    std::vector<std::string> prefixes;
+    for (const auto& s : servers) {
+      std::ostringstream text;
+      text << s.guidPrefix;
+      prefixes.push_back(text.str());
+    }
+    EXPECT_EQ(prefixes[0], "44.53.00.5f.45.50.52.4f.53.49.4d.41");
+    EXPECT_EQ(prefixes[1], "44.53.01.5f.45.50.52.4f.53.49.4d.41");
+  }
+  ::setenv("GEI_DISCOVERY_SERVER_IDS", "0,one", 1);
+  try {
+    gei::dds::Participant p({kDomain, "house_1", kQos});
+    FAIL() << "a participant with server ids '0,one' was created";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("GEI_DISCOVERY_SERVER_IDS='0,one'"), std::string::npos) << e.what();
+  }
+  ::unsetenv("GEI_DISCOVERY_SERVER_IDS");
+  ::unsetenv("GEI_DISCOVERY_SERVER");
 }
