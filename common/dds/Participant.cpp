@@ -283,6 +283,8 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
   } else {
     description_ += ", no DDS Security";
   }
+  const auto& lease = qos.wire_protocol().builtin.discovery_config.leaseDuration;
+  lease_ = std::chrono::duration<double>(lease.seconds + lease.nanosec * 1e-9);
   participant_ = factory->create_participant(static_cast<DomainId_t>(options.domain_id), qos);
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create DDS participant '" + options.name + "' on domain " +

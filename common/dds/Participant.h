@@ -53,6 +53,9 @@ class Participant {
   // How it discovers and whether it is secured, for the process's log: e.g. "unicast
   // discovery as RTPS participant 0 (2 peers), DDS Security as 'grid_sim'".
   const std::string& description() const { return description_; }
+  // How long the others keep this participant without hearing from it (its profile's
+  // leaseDuration): a peer silent for longer has been dropped by them.
+  std::chrono::duration<double> lease() const { return lease_; }
   eprosima::fastdds::dds::DomainParticipant& domain() { return *participant_; }
   // The publisher / subscriber of a DDS partition ("" is the default one), created on first
   // use: a writer reaches only the readers of its partition.
@@ -80,6 +83,7 @@ class Participant {
 
   std::string name_;
   std::string description_;
+  std::chrono::duration<double> lease_{0};
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Publisher*> publishers_;    // by partition
   std::map<std::string, eprosima::fastdds::dds::Subscriber*> subscribers_;  // by partition

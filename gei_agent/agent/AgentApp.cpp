@@ -121,6 +121,7 @@ int AgentApp::run(const std::atomic<bool>& stop) {
   }
   DdsOutbox outbox(bus);
   HouseLoop loop(scenario_, house_id_, *house_, *log_, outbox, options_.out_dir, faults_);
+  loop.rejoinAfterSilence(bus->participant.lease());
 
   const std::string kind = house_->hasGei() ? "gei" : "passive";
   // The pid makes each process's "ready" its own: a resumed grid_sim tells a restart from history.

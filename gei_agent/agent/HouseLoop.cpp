@@ -60,19 +60,28 @@ HouseLoop::HouseLoop(const scenario::Scenario& s, int house_id, HouseBehaviour& 
   }
 }
 
+void HouseLoop::heard() {
+  const auto now = steady_clock::now();
+  if (last_heard_) silence_ = std::max(silence_, duration<double>(now - *last_heard_));
+  last_heard_ = now;
+}
+
 void HouseLoop::onClocks(const std::vector<gei::msg::SimClock>& clocks) {
+  heard();
   for (const auto& c : clocks)
     if (!result_) onClock(c);
   tryOperate();
 }
 
 void HouseLoop::onStatus(std::vector<gei::msg::MeterStatus> samples) {
+  heard();
   if (!first_status_at_ && !samples.empty()) first_status_at_ = steady_clock::now();
   for (auto& m : samples) status_by_step_[m.step()] = std::move(m);
   tryOperate();
 }
 
 void HouseLoop::onDispatch(std::vector<gei::msg::DispatchSignal> samples) {
+  heard();
   for (auto& d : samples) dispatch_by_step_[d.step()] = std::move(d);
   tryOperate();
 }
@@ -139,6 +148,7 @@ void HouseLoop::onClock(const gei::msg::SimClock& clock) {
       out_.done(k, 2, false, "FlexibilityRange rejected by the middleware");
     }
     ranges_done_ = k;
+    silence_ = duration<double>(0);  // taking part again: earlier silences are over
     if (k == faults_.crash_step && faults_.crash_phase == 3) crash(k, "its dispatch (its range sent)");
   }
 }
@@ -315,7 +325,13 @@ void HouseLoop::sayBack(int k) {
   if (back_said_ >= k) return;
   backs_in_a_row_ = back_said_ == k - 1 ? backs_in_a_row_ + 1 : 1;
   back_said_ = k;
-  if (wantsRejoin())
+  if (lease_ && silence_ > *lease_ && !rejoin_now_) {
+    rejoin_now_ = true;
+    log_.warn("step {}: counted absent after {:.1f} s unheard, more than the participant's lease ({:.0f} s): the others "
+              "have dropped this participant",
+              k, silence_.count(), lease_->count());
+  }
+  if (backs_in_a_row_ >= kUnheardBacks)
     log_.warn("step {}: still counted absent after saying it is back {} steps in a row: grid_sim does not hear it", k,
               backs_in_a_row_);
   log_.warn("step {}: grid_sim counts this house absent; it says it is back", k);

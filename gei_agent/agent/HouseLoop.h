@@ -68,9 +68,22 @@ class HouseLoop {
   // does not hear this house (seen after a Discovery Server restart, Fast-DDS#2534: grid_sim
   // never matched a restarted house's writers while the house heard grid_sim). The agent
   // then joins the bus again with a new participant and calls rejoined().
+  //
+  // Also at once when counted absent after hearing nothing for longer than its participant's
+  // lease (a cut link): the Discovery Server and the hubs have dropped the participant while
+  // it, a Discovery Server client, kept theirs, and Fast DDS 2.9 can hold the endpoints
+  // matched again across such a one-sided drop for several heartbeats (a house back from an
+  // 11 s cut had its MeterStatus or DispatchSignal 9-12 s late in 4 of 16 runs). A new participant starts clean.
   static constexpr int kUnheardBacks = 3;
-  bool wantsRejoin() const { return backs_in_a_row_ >= kUnheardBacks; }
-  void rejoined() { backs_in_a_row_ = 0; }
+  void rejoinAfterSilence(std::chrono::duration<double> lease) { lease_ = lease; }
+  bool wantsRejoin() const { return backs_in_a_row_ >= kUnheardBacks || rejoin_now_; }
+  // The new participant says "back" again: the old one's may have left with it.
+  void rejoined() {
+    backs_in_a_row_ = 0;
+    back_said_ = -2;
+    rejoin_now_ = false;
+    silence_ = std::chrono::duration<double>(0);
+  }
 
  private:
   void onClock(const gei::msg::SimClock& clock);
@@ -99,6 +112,10 @@ class HouseLoop {
 
   void sayBack(int k);
 
+  // A sample is in: silence_ is the longest time nothing was heard since this house last
+  // sent a range (its first sample after a cut need not be one that counts it absent).
+  void heard();
+
   [[noreturn]] void crash(int k, const char* before);
 
   const scenario::Scenario& s_;
@@ -117,6 +134,10 @@ class HouseLoop {
   int log_rows_ = 0;
   int back_said_ = -2;
   int backs_in_a_row_ = 0;  // consecutive steps it said "back" at
+  std::optional<std::chrono::duration<double>> lease_;  // rejoinAfterSilence
+  std::optional<std::chrono::steady_clock::time_point> last_heard_;
+  std::chrono::duration<double> silence_{0};
+  bool rejoin_now_ = false;
   std::optional<std::chrono::duration<double>> gone_since_;  // since when grid_sim's clock writer is lost
   std::map<int, gei::msg::MeterStatus> status_by_step_;
   std::map<int, gei::msg::DispatchSignal> dispatch_by_step_;

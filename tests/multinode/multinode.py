@@ -118,8 +118,10 @@ def test_node_map_and_bad_input():
 def test_cut_link():
     """Node 2's link down for two steps: its houses are absent for exactly those steps, then back."""
     skip_unless_namespaces()
-    # 4 s a step: a house hears the clock again within the writers' 3 s heartbeat after the
-    # link returns, inside the step in which it returns.
+    # 4 s a step: the link is back 4 s before step 3. The cut (~11 s) outlasts the
+    # participants' 10 s lease, so the Discovery Server and the hubs have dropped the cut
+    # houses, which join again with a new participant as soon as they hear they were counted
+    # absent (HouseLoop::rejoinAfterSilence), in time for step 3.
     sc = variant([("end: \"10:00\"", "end: \"10:30\""), ("pacing_s: 0", "pacing_s: 4"),
                   ("phase_deadline_s: 10", "phase_deadline_s: 3")], "cut")
     m = multinode(sc, 3, "--cut-node", "2", "--cut-at-step", "1", "--cut-steps", "2", "--controller", "greedy")
@@ -134,6 +136,10 @@ def test_cut_link():
     log = (m / "logs/grid_sim.log").read_text()
     check(all(f"house_{h} missing at the deadline" in log for h in cut), "grid_sim names each missed house")
     check(all(f"house {h} is back" in log for h in cut), "and each one's return")
+    for h in cut:
+        hlog = (m / f"nodes/2/logs/house_{h}.log").read_text()
+        check("more than the participant's lease" in hlog and "joining the bus again with a new participant" in hlog,
+              f"house {h} joined again with a new participant after the cut")
     faults = (m / "logs/faults.log").read_text()
     check("link down at step 1" in faults and "link up at step 3" in faults, f"faults log: {faults!r}")
     meter = rows(m, "MeterReading.csv")

@@ -22,6 +22,7 @@ TEST(dds_Participant, UsesTheProfilesUdpTransportAndLeaseNotTheFactoryDefault) {
   EXPECT_FALSE(qos.transport().use_builtin_transports);
   ASSERT_EQ(qos.transport().user_transports.size(), 1u);
   EXPECT_EQ(qos.wire_protocol().builtin.discovery_config.leaseDuration.seconds, 10);
+  EXPECT_DOUBLE_EQ(p.lease().count(), 10.0) << "the lease a house compares its silences with";
   EXPECT_EQ(qos.name().to_string(), "house_1");
 }
 

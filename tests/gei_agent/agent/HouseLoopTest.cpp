@@ -201,6 +201,39 @@ TEST_F(agent_HouseLoop, CountedAbsentAfterSayingBackThreeTimesAsksToJoinAgain) {
   EXPECT_FALSE(taken_back.wantsRejoin()) << "a house heard again in between counts anew";
 }
 
+// Counted absent after a silence longer than the participant's lease (a cut link): the
+// others have dropped its participant, so the house asks for a new one at once, and says
+// "back" again on it. A shorter silence asks for nothing.
+TEST_F(agent_HouseLoop, CountedAbsentAfterASilenceLongerThanTheLeaseAsksToJoinAgainAtOnce) {
+  CountingHouse house;
+  RecordingOutbox out;
+  auto absentClock = [&](int k) {
+    auto c = rangesClock(k);
+    c.absent_houses({kHouse});
+    return c;
+  };
+  HouseLoop cut(s_, kHouse, house, log_, out, "", {});
+  cut.rejoinAfterSilence(std::chrono::milliseconds(50));
+  liveStep(cut, 0, 1.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(120));
+  cut.onDispatch({dispatch(1, 0.0)});  // the first sample back need not be the one saying absent
+  EXPECT_FALSE(cut.wantsRejoin());
+  cut.onClocks({absentClock(1)});
+  EXPECT_TRUE(cut.wantsRejoin());
+  cut.rejoined();
+  EXPECT_FALSE(cut.wantsRejoin());
+  cut.onClocks({absentClock(1)});  // the new participant's first clock (transient-local)
+  EXPECT_FALSE(cut.wantsRejoin()) << "heard at once on the new participant";
+  EXPECT_EQ(out.dones, (std::vector<std::string>{"1/0 back", "1/0 back"}));
+
+  RecordingOutbox out2;
+  HouseLoop late(s_, kHouse, house, log_, out2, "", {});
+  late.rejoinAfterSilence(std::chrono::seconds(10));
+  liveStep(late, 0, 1.0);
+  late.onClocks({absentClock(1)});
+  EXPECT_FALSE(late.wantsRejoin()) << "counted absent without a long silence: one missed deadline";
+}
+
 // Served at step 1 without its dispatch (the utility died before sending it): the house
 // follows step 0's dispatch for step 1 on, says so, and keeps step 0's as the one it holds.
 TEST_F(agent_HouseLoop, AServedStepWithoutItsDispatchFollowsTheLastOne) {
