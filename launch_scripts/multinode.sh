@@ -245,17 +245,18 @@ start() {  # node, name, dir, command...  (a restart repeats them, with --resume
   fi
   # nsenter joins the node's network namespace only and execs the command (its PID is
   # $!): cheaper than `ip netns exec` + env, which remount /sys and exec twice more.
-  # Node 0's processes talk to each other over its loopback; a house node's only peers are
-  # on node 0, and a loopback socket there would refuse every send (Participant.cpp).
-  local nic="${node_addr[k]}" pid
-  [[ $k -eq 0 ]] && nic+=",127.0.0.1"
+  # A house binds its node's address; node 0's processes also talk to each other over its
+  # loopback, so they name their address and bind none (the namespace holds only the two;
+  # bound to both, each send to another node was tried on the loopback too: Participant.cpp).
+  local nic=GEI_DDS_INTERFACE="${node_addr[k]}" pid
+  [[ $k -eq 0 ]] && nic=GEI_DDS_ADDRESS="${node_addr[k]}"
   if [[ -n "$spawner_to" && "$1" == "$bin/gei_agent" ]]; then
     shift
-    spawner_start "/run/netns/gei${tag}-n$k" "$dir/logs/$name.out" "${how[@]}" GEI_DDS_INTERFACE="$nic" -- "$@" ||
+    spawner_start "/run/netns/gei${tag}-n$k" "$dir/logs/$name.out" "${how[@]}" "$nic" -- "$@" ||
       fail "cannot start $name through the spawner"
     pid=$spawned_pid
   else
-    ( export "${how[@]}" GEI_DDS_INTERFACE="$nic"
+    ( export "${how[@]}" "$nic"
       exec nsenter --net="/run/netns/gei${tag}-n$k" "$@" ) > "$dir/logs/$name.out" 2>&1 &
     pid=$!
   fi

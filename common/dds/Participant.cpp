@@ -110,6 +110,13 @@ void useDiscoveryServer(DomainParticipantQos& qos, const std::string& address, c
 // Server's clients on its node) never match without it (eProsima/Fast-DDS#3733). A node
 // whose peers are all elsewhere (the houses') leaves it out: Fast DDS tries every datagram
 // on each bound socket, and the loopback one refuses (EINVAL) each send to another node.
+//
+// GEI_DDS_ADDRESS=ADDRESS (multinode.sh, node 0) names the participant's own address without
+// binding: the hubs' node talks to itself as well as to its link, and with its loopback in
+// the white list Fast DDS 2.9 sent every datagram to another node on the loopback socket
+// too, where it failed (EINVAL): 1,900 failed sends a step by grid_sim at 340 houses. In a
+// network namespace that holds only its link and its loopback, an unbound socket reaches
+// exactly what the two bound ones did, with one send per datagram.
 std::vector<std::string> interfaceAddresses(const std::string& list) {
   std::vector<std::string> out;
   for (const auto& address : splitCommas(list)) {
@@ -243,6 +250,14 @@ Participant::Participant(const ParticipantOptions& options) : name_(options.name
     qos.transport().use_builtin_transports = false;
   }
   std::string own_address = "127.0.0.1";
+  if (const char* address = env("GEI_DDS_ADDRESS"); address != nullptr) {
+    if (env("GEI_DDS_INTERFACE") != nullptr)
+      throw std::runtime_error("GEI_DDS_ADDRESS and GEI_DDS_INTERFACE are both set: choose one");
+    const auto addresses = interfaceAddresses(address);
+    if (addresses.size() != 1)
+      throw std::runtime_error("GEI_DDS_ADDRESS='" + std::string(address) + "': expected one IPv4 address");
+    own_address = addresses.front();
+  }
   if (const char* nic = env("GEI_DDS_INTERFACE"); nic != nullptr) {
     const auto addresses = interfaceAddresses(nic);
     if (addresses.empty()) throw std::runtime_error("GEI_DDS_INTERFACE='" + std::string(nic) + "': no address in it");

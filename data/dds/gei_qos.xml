@@ -1,10 +1,13 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!-- QoS of every topic (DESIGN.md). State topics are reliable and transient-local so that
      late joiners get the last sample; liveliness (lease 6 s) lets a reader notice a dead
-     writer, on the topics whose readers act on it (those grid_sim and the utility write),
-     except the per-house MeterStatus and DispatchSignal (one DDS topic per house, see
-     common/dds/Endpoints.h; 170 writers asserting liveliness would cost more than they
-     tell: SimClock tells a house that grid_sim is gone). The houses' own writers (FlexibilityRange, MeterReading,
+     writer, on the topics whose readers act on it (the hubs' ControlPlan, DispatchLog,
+     GridState, GridEvents). Not on the per-house MeterStatus and DispatchSignal (one DDS
+     topic per house, see common/dds/Endpoints.h; 170 writers asserting liveliness would
+     cost more than they tell), nor on SimClock: its readers take grid_sim for gone when its
+     clock writer is unmatched (its participant left or its 10 s lease ran out), and a
+     reader of a writer with a lease restarted a timer on every sample it received, which
+     woke the house's event thread once a step (a ranges phase at 340 houses is CPU-bound). The houses' own writers (FlexibilityRange, MeterReading,
      StepDone) announce none: a missing house is found by the step barrier's deadline, and
      85 participants asserting liveliness to 86 others every 2 s were 3,700 datagrams/s
      and most of the idle CPU.
@@ -58,7 +61,6 @@
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -69,6 +71,7 @@
           <allocated_samples>1</allocated_samples>
         </resourceLimitsQos>
       </topic>
+      <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="SimClock.reader">
@@ -77,7 +80,6 @@
         <disablePositiveAcks><enabled>true</enabled><duration><sec>5</sec></duration></disablePositiveAcks>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>6</sec></lease_duration></liveliness>
       </qos>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
@@ -111,6 +113,7 @@
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
+      <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="MeterStatus.reader">
@@ -148,6 +151,7 @@
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
+      <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="FlexibilityRange.reader">
@@ -190,6 +194,7 @@
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
+      <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="DispatchSignal.reader">
@@ -227,6 +232,7 @@
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
+      <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="MeterReading.reader">
@@ -265,6 +271,7 @@
           <allocated_samples>4</allocated_samples>
         </resourceLimitsQos>
       </topic>
+      <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="ControlPlan.reader">
@@ -305,6 +312,7 @@
           <allocated_samples>8</allocated_samples>
         </resourceLimitsQos>
       </topic>
+      <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="DispatchLog.reader">
@@ -344,6 +352,7 @@
           <allocated_samples>2</allocated_samples>
         </resourceLimitsQos>
       </topic>
+      <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="GridState.reader">
@@ -385,6 +394,7 @@
           <allocated_samples>1</allocated_samples>
         </resourceLimitsQos>
       </topic>
+      <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="GridEvents.reader">
@@ -423,6 +433,7 @@
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
+      <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
       <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="StepDone.reader">
