@@ -73,7 +73,8 @@ class HouseLoop {
   // lease (a cut link): the Discovery Server and the hubs have dropped the participant while
   // it, a Discovery Server client, kept theirs, and Fast DDS 2.9 can hold the endpoints
   // matched again across such a one-sided drop for several heartbeats (a house back from an
-  // 11 s cut had its MeterStatus or DispatchSignal 9-12 s late in 4 of 16 runs). A new participant starts clean.
+  // 11 s cut had its MeterStatus or DispatchSignal 9-12 s late in 4 of 16 runs). A new
+  // participant starts clean.
   static constexpr int kUnheardBacks = 3;
   void rejoinAfterSilence(std::chrono::duration<double> lease) { lease_ = lease; }
   bool wantsRejoin() const { return backs_in_a_row_ >= kUnheardBacks || rejoin_now_; }
