@@ -48,7 +48,7 @@ absent_house=""; absent_steps=""
 fault_die() { echo "run_scenario.sh: $1" >&2; exit 2; }
 # Kills by process name (--kill is repeatable; the options after it set its step, phase, restart).
 source "$root/launch_scripts/lib/process_faults.sh"
-source "$root/launch_scripts/lib/spawner.sh"  # proc_rc (this launcher starts every process itself)
+source "$root/launch_scripts/lib/spawner.sh"
 while [[ $# -gt 0 ]]; do
   fault_arg "$@"
   (( fault_used > 0 )) && { shift "$fault_used"; continue; }
@@ -97,6 +97,7 @@ cleanup() {
   for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
   sleep 1
   for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null; done
+  spawner_close  # the spawner ends once its children are gone
   [[ -n "$ds_pid" ]] && kill -TERM "$ds_pid" 2>/dev/null
   [[ "${ds_watch_pid:-}" =~ ^[0-9]+$ ]] && kill -TERM "$ds_watch_pid" 2>/dev/null
   wait 2>/dev/null
@@ -148,8 +149,15 @@ start() {  # name, command...  (a restart of the same name keeps its participant
          GEI_DDS_GROUPS="${layout_groups[$name]:-}")
     export "${env[@]}"
   fi
-  "$@" >> "$out/logs/$name.out" 2>&1 &
-  pid=$!
+  if [[ -n "$spawner_to" && "$1" == "$bin/gei_agent" ]]; then
+    shift
+    spawner_start - "$out/logs/$name.out" "${env[@]}" -- "$@" ||
+      { echo "run_scenario.sh: cannot start $name through the spawner" >&2; cleanup; exit 1; }
+    pid=$spawned_pid
+  else
+    "$@" >> "$out/logs/$name.out" 2>&1 &
+    pid=$!
+  fi
   pids+=($pid)
   pid_name[$pid]="$name"
 }
@@ -158,6 +166,8 @@ start grid_sim "$bin/grid_sim" run "${common[@]}" $(crash_opt grid_sim)
 gs_pid=${pids[0]}
 fault=($(crash_opt utility))
 start utility "$bin/utility_controller" run "${common[@]}" ${controller:+--controller "$controller"} "${utility_opts[@]}" "${fault[@]}"
+# The houses come from one spawner (lib/spawner.sh); a restart later is a process of its own.
+spawner_open "$bin/gei_agent" "$out/logs/spawned_exits.txt"
 n=0
 for h in $houses; do
   [[ "$h" == "$skip_house" ]] && { echo "fault injection: house $h not started" > "$out/logs/house_$h.out"; continue; }
@@ -166,6 +176,7 @@ for h in $houses; do
   start "house_$h" "$bin/gei_agent" run "${common[@]}" --house "$h" "${fault[@]}"
   n=$((n + 1))
 done
+spawner_close
 echo "run_scenario: grid_sim, utility and $n houses started (domain $domain, discovery $discovery); results in $out"
 
 killed_pid=""
@@ -235,5 +246,6 @@ for p in "${pids[@]}"; do
 done
 [[ -n "$ds_pid" ]] && { kill -TERM "$ds_pid" 2>/dev/null; wait "$ds_pid" 2>/dev/null; }
 [[ "$ds_watch_pid" =~ ^[0-9]+$ ]] && { kill -TERM "$ds_watch_pid" 2>/dev/null; wait "$ds_watch_pid" 2>/dev/null; }
+[[ -n "$spawner_pid" ]] && wait "$spawner_pid" 2>/dev/null  # its houses have ended: so does it
 trap - INT TERM
 exit $rc
