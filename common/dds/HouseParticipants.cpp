@@ -1,5 +1,7 @@
 #include "common/dds/HouseParticipants.h"
 
+#include "common/core/WholeInt.h"
+
 #include <cstdlib>
 #include <set>
 #include <stdexcept>
@@ -19,16 +21,8 @@ std::vector<std::string> split(const std::string& text, char sep) {
 }
 
 int parseInt(const std::string& text, const std::string& what) {
-  size_t used = 0;
-  int v = -1;
-  try {
-    v = std::stoi(text, &used);
-  } catch (...) {
-    used = 0;
-  }
-  if (text.empty() || used != text.size())
-    throw std::runtime_error("GEI_DDS_GROUPS: " + what + " '" + text + "' is not an integer");
-  return v;
+  if (const auto v = wholeInt(text)) return *v;
+  throw std::runtime_error("GEI_DDS_GROUPS: " + what + " '" + text + "' is not an integer");
 }
 }  // namespace
 

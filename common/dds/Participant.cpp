@@ -7,6 +7,8 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include "common/core/WholeInt.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -64,12 +66,7 @@ void useDiscoveryServer(DomainParticipantQos& qos, const std::string& address, c
     throw std::runtime_error("GEI_DISCOVERY_SERVER='" + address + "': expected host:port");
   }
   const std::string host = address.substr(0, colon);
-  int port = 0;
-  try {
-    port = std::stoi(address.substr(colon + 1));
-  } catch (...) {
-    port = -1;
-  }
+  const int port = wholeInt(address.substr(colon + 1)).value_or(-1);
   if (port <= 0 || port > 65535) {
     throw std::runtime_error("GEI_DISCOVERY_SERVER='" + address + "': expected a port in 1-65535");
   }
@@ -79,14 +76,8 @@ void useDiscoveryServer(DomainParticipantQos& qos, const std::string& address, c
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
   discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
   for (const auto& text : splitCommas(ids)) {
-    int id = -1;
-    size_t used = 0;
-    try {
-      id = std::stoi(text, &used);
-    } catch (...) {
-      used = 0;
-    }
-    if (used != text.size() || id < 0 || id > 255)
+    const int id = wholeInt(text).value_or(-1);
+    if (id < 0 || id > 255)
       throw std::runtime_error("GEI_DISCOVERY_SERVER_IDS='" + ids + "': expected server ids 0-255 separated by commas");
     char prefix[40];
     // The GUID prefix `fast-discovery-server -i ID` uses.
@@ -99,7 +90,6 @@ void useDiscoveryServer(DomainParticipantQos& qos, const std::string& address, c
   if (discovery.m_DiscoveryServers.empty())
     throw std::runtime_error("GEI_DISCOVERY_SERVER_IDS='" + ids + "': no server id in it");
 }
-
 
 // GEI_DDS_INTERFACE=ADDRESS[,ADDRESS...] (set by multinode.sh) binds the profile's UDPv4
 // transports to those interfaces only (the profile has no shared memory, which would let

@@ -69,5 +69,12 @@ TEST(dds_Participant, ListsEveryDiscoveryServerIdItIsGiven) {
     EXPECT_NE(std::string(e.what()).find("GEI_DISCOVERY_SERVER_IDS='0,one'"), std::string::npos) << e.what();
   }
   ::unsetenv("GEI_DISCOVERY_SERVER_IDS");
+  ::setenv("GEI_DISCOVERY_SERVER", "127.0.0.1:11999x", 1);  // a port is the whole rest
+  try {
+    gei::dds::Participant p({kDomain, "house_1", kQos});
+    FAIL() << "a participant with server '127.0.0.1:11999x' was created";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("expected a port in 1-65535"), std::string::npos) << e.what();
+  }
   ::unsetenv("GEI_DISCOVERY_SERVER");
 }
