@@ -9,6 +9,7 @@ import json
 import os
 import pathlib
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -127,14 +128,24 @@ def main():
     return 0 if all(measured) else 1
 
 
+def phase_figures(s, name):
+    """One phase's wall time per step: the mean over the run (the benchmark's figure), and
+    from the step-by-step times the median, the first step (which carries one-time costs:
+    first samples, first files) and the slowest."""
+    mean = 1000 * s["timing"]["phase_wall_s"][name] / s["steps"]
+    per = s["timing"].get("phase_step_ms", {}).get(name, [])
+    if not per:
+        return f"{mean:.1f} ms"
+    return f"{mean:.1f} ms (median {statistics.median(per):.1f}, first step {per[0]:.1f}, slowest {max(per):.1f})"
+
+
 def report(rc, wall, s, rss_kb, n, out, secure):
     steps = s["steps"]
-    ph = s["timing"]["phase_wall_s"]
     print(f"  processes: {n} (grid_sim, utility, {s['houses']} houses)" + ("" if secure else " + discovery server"))
     print(f"  all participants matched and ready: {s['timing']['startup_since_launch_s']:.2f} s after grid_sim's launch "
           f"({s['timing']['startup_s']:.2f} s after its own set-up)")
     for name in ("ranges", "plan", "operation"):
-        print(f"  phase '{name}': {1000 * ph[name] / steps:.1f} ms per step (barrier round trip)")
+        print(f"  phase '{name}': {phase_figures(s, name)} per step (barrier round trip)")
     t = s["timing"]
     if "steps_wall_s" in t:
         # Everything a step costs but the physics: the phases, the MeterStatus and GridState

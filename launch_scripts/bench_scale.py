@@ -25,7 +25,7 @@ import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "launch_scripts"))
-from bench_runtime import cpu_s, procs_of  # noqa: E402
+from bench_runtime import cpu_s, phase_figures, procs_of  # noqa: E402
 from cli import parse_args  # noqa: E402
 
 HOUSES_PER_NODE = 90
@@ -136,8 +136,7 @@ def measure(a, sizes, out, how, failed):
                 print(f"  coordination run failed (exit code {rc}); logs in {out / f'coord_x{k}'}")
                 failed.append(k)
             else:
-                ph = s["timing"]["phase_wall_s"]
-                per = ", ".join(f"{name} {1000 * ph[name] / s['steps']:.0f} ms" for name in ("ranges", "plan", "operation"))
+                per = ", ".join(f"{name} {phase_figures(s, name)}" for name in ("ranges", "plan", "operation"))
                 t = s["timing"]
                 print(f"  passive houses, greedy: start-up {t['startup_since_launch_s']:.1f} s from grid_sim's launch "
                       f"({t['startup_s']:.1f} s after its own set-up); per phase and step: {per}; "

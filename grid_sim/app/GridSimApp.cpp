@@ -51,6 +51,13 @@ int houseOf(const std::string& participant) {
   }
 }
 
+// Seconds to milliseconds, to 0.01 ms (the summary's step-by-step phase times).
+std::vector<double> inMilliseconds(const std::vector<double>& seconds) {
+  std::vector<double> ms;
+  for (double s : seconds) ms.push_back(std::round(s * 1e5) / 100.0);
+  return ms;
+}
+
 // One run of the feeder as a state machine: start-up, then each step through its stages
 // (the state at its start, the ranges, the plan applied, the operation, the interval
 // computed, recorded), then the finish. Everything carried from step to step lives in
@@ -403,7 +410,7 @@ class FeederRun {
     publishClock(w_.k, 2);
     clockOut(w_.k, 2, t0);
     if (!await(w_.k, 2, liveHouses(), lockstep::Completion::kSample, s_.runtime.phase_deadline_s)) return Stage::kStopped;
-    st_.phase_s[2] += duration<double>(steady_clock::now() - t0).count();
+    st_.timed(2, duration<double>(steady_clock::now() - t0).count());
     return Stage::kPlan;
   }
 
@@ -415,7 +422,7 @@ class FeederRun {
     if (st_.utility_alive &&
         !await(w_.k, 3, {kUtility}, lockstep::Completion::kStepDoneAndSample, s_.runtime.plan_deadline_s))
       return Stage::kStopped;
-    st_.phase_s[3] += duration<double>(steady_clock::now() - t0).count();
+    st_.timed(3, duration<double>(steady_clock::now() - t0).count());
     auto& rec = record(w_.k);
     if (rec.plan) applyPlan(*rec.plan, rec);
     else log_.warn("step {}: no ControlPlan; keeping the present state", w_.k);
@@ -486,7 +493,7 @@ class FeederRun {
     publishClock(k, 4);
     clockOut(k, 4, t0);
     if (!await(k, 4, liveHouses(), lockstep::Completion::kSample, s_.runtime.phase_deadline_s)) return Stage::kStopped;
-    st_.phase_s[4] += duration<double>(steady_clock::now() - t0).count();
+    st_.timed(4, duration<double>(steady_clock::now() - t0).count());
     return Stage::kCompute;
   }
 
@@ -737,6 +744,9 @@ class FeederRun {
     x["timing"] = {{"startup_s", st_.startup_s},
                    {"startup_since_launch_s", st_.startup_since_launch_s},
                    {"phase_wall_s", {{"ranges", phase_s[2]}, {"plan", phase_s[3]}, {"operation", phase_s[4]}}},
+                   {"phase_step_ms", {{"ranges", inMilliseconds(st_.phase_step_s[2])},
+                                      {"plan", inMilliseconds(st_.phase_step_s[3])},
+                                      {"operation", inMilliseconds(st_.phase_step_s[4])}}},
                    {"physics_s", st_.physics_s},
                    {"steps_wall_s", st_.steps_wall_s},
                    {"physics_per_step_s", s_.steps() > 0 ? st_.physics_s / s_.steps() : 0.0}};

@@ -112,6 +112,12 @@ def check_lockstep_sequence(r):
     s = json.loads((r / "summary.json").read_text())
     check(s["steps"] == 4 and s["houses"] == 5, f"summary steps/houses: {s['steps']}/{s['houses']}")
     check(s["absent_houses"] == [], f"no house may be absent: {s['absent_houses']}")
+    # The phases' wall times step by step (the benchmarks' medians and first steps) add up
+    # to their sums.
+    for name, total_s in s["timing"]["phase_wall_s"].items():
+        per = s["timing"]["phase_step_ms"][name]
+        check(len(per) == 4 and all(x >= 0 for x in per) and abs(sum(per) / 1000 - total_s) < 1e-3,
+              f"phase '{name}': step times {per} ms do not add up to {total_s} s over 4 steps")
     clock = rows(r, "SimClock.csv")
     done = rows(r, "StepDone.csv")
     ranges = rows(r, "FlexibilityRange.csv")
