@@ -58,6 +58,9 @@ HouseLoop::HouseLoop(const scenario::Scenario& s, int house_id, HouseBehaviour& 
     log_.warn("--resume: no checkpoint at {}; starting as a new house", state_path_.empty() ? "(no --out)" : state_path_);
     found_note_ = "no checkpoint: a new house";
   }
+  // Nothing to decide at the first clock: the private log starts now, so that creating it
+  // is start-up work, not the first ranges phase's (about 0.15 ms of CPU per house here).
+  if (!found_) keepLogRows(0);
 }
 
 void HouseLoop::heard() {
@@ -263,7 +266,7 @@ void HouseLoop::adoptCheckpoint(std::uint64_t run_id) {
     }
   }
   last_checkpoint_ = fresh_checkpoint_;
-  keepLogRows(0);
+  if (found_) keepLogRows(0);  // else started with the house (HouseLoop())
 }
 
 void HouseLoop::keepLogRows(int rows) {

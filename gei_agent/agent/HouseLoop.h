@@ -94,7 +94,8 @@ class HouseLoop {
   // operate then, once the DispatchSignal is in hand too if energized, or after a short wait.
   void tryOperate();
 
-  // At the first clock: go on from the checkpoint if this run wrote it, else start new.
+  // At the first clock: go on from the checkpoint if this run wrote it, else start new
+  // (without a checkpoint the house started new already).
   void adoptCheckpoint(std::uint64_t run_id);
 
   // The private log holds the header and `rows` rows: the ones of the checkpoint's steps.
