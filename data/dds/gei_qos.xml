@@ -22,6 +22,11 @@
      tests/common/dds/LossRepairTest.cpp drops first sends over real UDP and sees them
      back after 2.9-3.0 s. Loopback with 4 MiB buffers lost none in the runs measured.
      Keyed topics allow 512 instances (one per house: the default of 10 breaks them).
+     The clock and the per-house topics (MeterStatus, FlexibilityRange, DispatchSignal,
+     MeterReading) keep their samples' memory preallocated (PREALLOCATED_WITH_REALLOC, the
+     rest DYNAMIC_REUSABLE): at 340 houses, seven A/B pairs, the phases' medians 26-33 / 16-18
+     / 27-30 ms against 27-39 / 16-23 / 26-36 and every phase's mean under 50 ms in 6 of 7
+     runs against 4 of 7, for about 80 MiB more PSS (docs/multinode.md).
      Transport: UDPv4 only (shared memory leaves files in /dev/shm after a crash and was slow
      and flaky at 90 participants, notes/toolchain.md); data sharing is off for the same
      reason (its segments also stay in /dev/shm). Discovery: simple by default; the
@@ -72,7 +77,7 @@
         </resourceLimitsQos>
       </topic>
       <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="SimClock.reader">
       <qos>
@@ -90,7 +95,7 @@
           <allocated_samples>1</allocated_samples>
         </resourceLimitsQos>
       </topic>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
     <data_writer profile_name="MeterStatus.writer">
       <qos>
@@ -114,7 +119,7 @@
         </resourceLimitsQos>
       </topic>
       <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="MeterStatus.reader">
       <qos>
@@ -132,7 +137,7 @@
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
     <data_writer profile_name="FlexibilityRange.writer">
       <qos>
@@ -152,7 +157,7 @@
         </resourceLimitsQos>
       </topic>
       <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="FlexibilityRange.reader">
       <qos>
@@ -170,7 +175,7 @@
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
     <data_writer profile_name="DispatchSignal.writer">
       <qos>
@@ -195,7 +200,7 @@
         </resourceLimitsQos>
       </topic>
       <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="DispatchSignal.reader">
       <qos>
@@ -213,7 +218,7 @@
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
     <data_writer profile_name="MeterReading.writer">
       <qos>
@@ -233,7 +238,7 @@
         </resourceLimitsQos>
       </topic>
       <times><nackSupressionDuration><sec>1</sec></nackSupressionDuration></times>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_writer>
     <data_reader profile_name="MeterReading.reader">
       <qos>
@@ -251,7 +256,7 @@
           <allocated_samples>64</allocated_samples>
         </resourceLimitsQos>
       </topic>
-      <historyMemoryPolicy>DYNAMIC_REUSABLE</historyMemoryPolicy>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
     <data_writer profile_name="ControlPlan.writer">
       <qos>
