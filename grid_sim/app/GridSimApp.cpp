@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <optional>
 #include <random>
 #include <set>
@@ -740,10 +741,12 @@ class FeederRun {
     x["islands_merged_at"] = phys_sum.merged_at ? nlohmann::json(formatClock(*phys_sum.merged_at)) : nlohmann::json(nullptr);
     x["net_served_energy_kwh"] = std::round(st_.net_served_kwh * 1000.0) / 1000.0;
     // Wall-clock figures (not reproducible run to run) are kept together under "timing".
-    const auto& phase_s = st_.phase_s;
+    const auto total = [&](int phase) {
+      return std::accumulate(st_.phase_step_s[phase].begin(), st_.phase_step_s[phase].end(), 0.0);
+    };
     x["timing"] = {{"startup_s", st_.startup_s},
                    {"startup_since_launch_s", st_.startup_since_launch_s},
-                   {"phase_wall_s", {{"ranges", phase_s[2]}, {"plan", phase_s[3]}, {"operation", phase_s[4]}}},
+                   {"phase_wall_s", {{"ranges", total(2)}, {"plan", total(3)}, {"operation", total(4)}}},
                    {"phase_step_ms", {{"ranges", inMilliseconds(st_.phase_step_s[2])},
                                       {"plan", inMilliseconds(st_.phase_step_s[3])},
                                       {"operation", inMilliseconds(st_.phase_step_s[4])}}},

@@ -73,7 +73,7 @@ json runJson(const RunState& r) {
           {"stated_mismatch_kw", withNan(r.stated_mismatch_kw)},
           {"pv_cap_kw", r.pv_cap_kw}, {"gfm_trips", r.gfm_trips}, {"sync_closes_done", r.sync_closes_done},
           {"net_served_kwh", r.net_served_kwh}, {"plan_solve_s", r.plan_solve_s}, {"plan_gap", r.plan_gap},
-          {"plan_repairs", r.plan_repairs}, {"plan_fallbacks", r.plan_fallbacks}, {"phase_s", r.phase_s}, {"phase_step_s", r.phase_step_s},
+          {"plan_repairs", r.plan_repairs}, {"plan_fallbacks", r.plan_fallbacks}, {"phase_step_s", r.phase_step_s},
           {"policy", r.policy}, {"physics_s", r.physics_s}, {"steps_wall_s", r.steps_wall_s},
           {"foreign_seen", r.foreign_seen}, {"second_utility_seen", r.second_utility_seen},
           {"switches_before", r.switches_before}, {"tg_before", r.tg_before}, {"absent_before", r.absent_before},
@@ -102,7 +102,6 @@ RunState runFrom(const json& j) {
   j.at("plan_gap").get_to(r.plan_gap);
   j.at("plan_repairs").get_to(r.plan_repairs);
   j.at("plan_fallbacks").get_to(r.plan_fallbacks);
-  j.at("phase_s").get_to(r.phase_s);
   j.at("phase_step_s").get_to(r.phase_step_s);
   j.at("policy").get_to(r.policy);
   j.at("physics_s").get_to(r.physics_s);

@@ -86,12 +86,9 @@ struct RunState {
   double net_served_kwh = 0;
   std::vector<double> plan_solve_s, plan_gap;
   int plan_repairs = 0, plan_fallbacks = 0;
-  std::array<double, 5> phase_s{};  // wall time of phases 2-4 (ranges, plan, operation), summed
-  std::array<std::vector<double>, 5> phase_step_s{};  // the same, step by step
-  void timed(int phase, double s) {
-    phase_s[phase] += s;
-    phase_step_s[phase].push_back(s);
-  }
+  // Wall time of phases 2-4 (ranges, plan, operation), step by step.
+  std::array<std::vector<double>, 5> phase_step_s{};
+  void timed(int phase, double s) { phase_step_s[phase].push_back(s); }
   std::string policy;
   double physics_s = 0, steps_wall_s = 0;
   int foreign_seen = 0, second_utility_seen = 0;
