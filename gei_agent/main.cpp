@@ -5,6 +5,7 @@
 //   gei_agent spawn --exits FILE   (starts houses by fork on request: common/runtime/Spawner.h)
 #include <CLI/CLI.hpp>
 
+#include <malloc.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -115,4 +116,11 @@ int houseMain(int argc, const char* const* argv) {
   });
 }
 
-int main(int argc, char** argv) { return houseMain(argc, argv); }
+int main(int argc, char** argv) {
+  // One malloc arena for all of a house's threads (glibc gives each thread its own, up to
+  // 8 per core): a house allocates little and its threads rarely at once, and at 340
+  // houses this keeps ~90 MiB of PSS (bench_scale.sh) with no phase slower. Set before
+  // any thread starts; houses forked by `spawn` inherit it.
+  mallopt(M_ARENA_MAX, 1);
+  return houseMain(argc, argv);
+}

@@ -119,6 +119,8 @@ def main():
         return 2
     secure = len(sys.argv) > 1
     modes = [False, True] if secure else [False]
+    if memory_monitors():
+        print(f"bench_runtime: {memory_monitors()}")
     for mode in modes:
         got = coordination(mode)
         if got is None:
@@ -126,6 +128,27 @@ def main():
         report(*got)
     measured = [idle(mode) for mode in modes]
     return 0 if all(measured) else 1
+
+
+def memory_monitors():
+    """A line on the kernel's DAMON monitors that are running ('' when none). One that samples physical
+    memory clears the accessed bits of every mapping of the pages it samples; at 340 houses,
+    which all map the same library pages, the steps it meets take ~100 ms more, about one in
+    five (docs/performance.md). Said beside the figures, since it is the machine's and not
+    the runtime's."""
+    found = []
+    for k in sorted(pathlib.Path("/sys/kernel/mm/damon/admin/kdamonds").glob("[0-9]*")):
+        try:
+            if (k / "state").read_text().strip() != "on":
+                continue
+            ops = [c.read_text().strip() for c in sorted(k.glob("contexts/[0-9]*/operations"))]
+        except OSError:
+            continue
+        found.append(f"kdamond.{k.name} ({', '.join(ops) or '?'})")
+    if not found:
+        return ""
+    return (f"the kernel's DAMON monitor is on ({', '.join(found)}): the steps its sampling meets are slower "
+            "(docs/performance.md)")
 
 
 def phase_figures(s, name):

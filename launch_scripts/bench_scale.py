@@ -26,7 +26,7 @@ import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "launch_scripts"))
-from bench_runtime import cpu_s, phase_figures, procs_of  # noqa: E402
+from bench_runtime import cpu_s, memory_monitors, phase_figures, procs_of  # noqa: E402
 from cli import parse_args  # noqa: E402
 
 HOUSES_PER_NODE = 90
@@ -127,6 +127,8 @@ def main():
     how = ["--secure"] if a.secure else ["--discovery", a.discovery]
     print(f"bench_scale: {time.strftime('%Y-%m-%d %H:%M')}, {os.cpu_count()} cores, load {loadavg()}; "
           f"{'secured' if a.secure else a.discovery + ' discovery'}; runs in {out}")
+    if memory_monitors():
+        print(f"bench_scale: {memory_monitors()}")
     # A temporary folder goes at the end unless a run failed (its logs are then kept).
     failed = []
     try:
