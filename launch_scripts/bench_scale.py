@@ -11,7 +11,6 @@ Prints its figures and asserts nothing. Needs root (network namespaces).
                                 [--discovery server|unicast] [--secure]
 """
 import argparse
-import contextlib
 import json
 import math
 import os
@@ -56,32 +55,33 @@ def scenario(k, out_dir, changes):
     return path
 
 
-@contextlib.contextmanager
-def idle_priority():
-    """This process under SCHED_IDLE while it samples: a pass over 343 processes' smaps_rollup
-    takes ~0.3 s of CPU, which at normal priority lands inside whichever steps it meets
-    (perf: ~5 ms of CPU per phase) and inflates them. The run it samples was started before,
-    so it keeps the normal policy."""
-    os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+def stepping(out):
+    """Whether grid_sim has begun its steps (every participant ready)."""
     try:
-        yield
-    finally:
-        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+        return "all participants ready" in (out / "logs/grid_sim.log").read_text()
+    except OSError:
+        return False
 
 
 def run(sc, out, nodes, binary, how, every_s):
     """One multinode run, sampling each process's PSS and each house's CPU every `every_s`
-    seconds. Reading smaps_rollup walks a process's page tables: at 340 houses a sample every
-    0.5 s took ~8 % of the machine, so the coordination runs, whose figures it would disturb,
-    sample every 3 s (memory is flat once the houses have started), and only when a CPU is
-    idle (idle_priority)."""
+    seconds. Reading smaps_rollup walks a process's page tables: a pass over 343 processes
+    takes ~0.3 s of CPU, which lands inside whichever steps it meets (perf: ~5 ms of CPU a
+    phase at a sample every 3 s). So the coordination runs sample every 3 s, and once the
+    steps begin (memory is about flat by then) this process samples under SCHED_IDLE, when a
+    CPU has nothing else to do; the run it samples was started before and keeps the normal
+    policy."""
     cmd = [str(ROOT / "launch_scripts/multinode.sh"), str(sc), "--nodes", str(nodes), "--out", str(out), "--bin", str(binary), *how]
     t0 = time.time()
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     peak_pss, house_cpu = {}, {}
-    with idle_priority():
+    idle = False
+    try:
         while p.poll() is None:
-            for pid in procs_of(out):
+            for i, pid in enumerate(procs_of(out)):
+                if not idle and i % 20 == 0 and stepping(out):
+                    os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+                    idle = True
                 peak_pss[pid] = max(peak_pss.get(pid, 0), pss_kb(pid))
                 c = cpu_s(pid)
                 try:
@@ -91,6 +91,8 @@ def run(sc, out, nodes, binary, how, every_s):
                 if c is not None and is_house:
                     house_cpu[pid] = c
             time.sleep(every_s)
+    finally:
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
     wall = time.time() - t0
     s = json.loads((out / "summary.json").read_text()) if (out / "summary.json").exists() else None
     return p.returncode, wall, s, sum(peak_pss.values()), len(peak_pss), house_cpu
