@@ -131,11 +131,11 @@ def main():
 
 
 def memory_monitors():
-    """A line on the kernel's DAMON monitors that are running ('' when none). One that samples physical
-    memory clears the accessed bits of every mapping of the pages it samples; at 340 houses,
-    which all map the same library pages, the steps it meets take ~100 ms more, about one in
-    five (docs/performance.md). Said beside the figures, since it is the machine's and not
-    the runtime's."""
+    """A line on the kernel's DAMON monitors that are running ('' when none). One that
+    samples physical memory clears the accessed bit of every mapping of each page it samples;
+    at 340 houses, which all map the same library pages, the steps it meets (about one in
+    five) take 30-110 ms more (docs/performance.md). Said beside the figures: it is the
+    machine's cost, not the runtime's."""
     found = []
     for k in sorted(pathlib.Path("/sys/kernel/mm/damon/admin/kdamonds").glob("[0-9]*")):
         try:

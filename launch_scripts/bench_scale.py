@@ -63,14 +63,16 @@ def stepping(out):
         return False
 
 
-def run(sc, out, nodes, binary, how, every_s):
+def run(sc, out, nodes, binary, how, every_s, idle_once_stepping):
     """One multinode run, sampling each process's PSS and each house's CPU every `every_s`
     seconds. Reading smaps_rollup walks a process's page tables: a pass over 343 processes
     takes ~0.3 s of CPU, which lands inside whichever steps it meets (perf: ~5 ms of CPU a
-    phase at a sample every 3 s). So the coordination runs sample every 3 s, and once the
-    steps begin (memory is about flat by then) this process samples under SCHED_IDLE, when a
-    CPU has nothing else to do; the run it samples was started before and keeps the normal
-    policy."""
+    phase at a sample every 3 s). So the coordination runs sample every 3 s, and with
+    `idle_once_stepping`, once the steps begin (memory is about flat by then), under
+    SCHED_IDLE, when a CPU has nothing else to do; the run it samples was started before and
+    keeps the normal policy. The MPC run samples at normal priority: its house CPU figure needs
+    the last samples, which an idle sampler would miss while the houses' last operation keeps
+    both cores busy."""
     cmd = [str(ROOT / "launch_scripts/multinode.sh"), str(sc), "--nodes", str(nodes), "--out", str(out), "--bin", str(binary), *how]
     t0 = time.time()
     p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -79,7 +81,7 @@ def run(sc, out, nodes, binary, how, every_s):
     try:
         while p.poll() is None:
             for i, pid in enumerate(procs_of(out)):
-                if not idle and i % 20 == 0 and stepping(out):
+                if idle_once_stepping and not idle and i % 20 == 0 and stepping(out):
                     os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
                     idle = True
                 peak_pss[pid] = max(peak_pss.get(pid, 0), pss_kb(pid))
@@ -151,7 +153,7 @@ def measure(a, sizes, out, how, failed):
         print(f"{houses} houses ({k} per load bus), {nodes} nodes")
         if a.only in (None, "coordination"):
             sc = scenario(k, out, [(r"^gei_penetration_pct: .*$", "gei_penetration_pct: 0"), (r"^controller: .*$", "controller: greedy")])
-            rc, wall, s, pss, n, _ = run(sc, out / f"coord_x{k}", nodes, a.bin, how, every_s=3.0)
+            rc, wall, s, pss, n, _ = run(sc, out / f"coord_x{k}", nodes, a.bin, how, every_s=3.0, idle_once_stepping=True)
             if rc != 0 or s is None:
                 print(f"  coordination run failed (exit code {rc}); logs in {out / f'coord_x{k}'}")
                 failed.append(k)
@@ -164,7 +166,7 @@ def measure(a, sizes, out, how, failed):
         if a.only in (None, "mpc"):
             sc = scenario(k, out, [(r"^gei_penetration_pct: .*$", "gei_penetration_pct: 100"), (r"^controller: .*$", "controller: mpc")])
             run_dir = out / f"mpc_x{k}"
-            rc, wall, s, pss, n, cpu = run(sc, run_dir, nodes, a.bin, how, every_s=0.5)
+            rc, wall, s, pss, n, cpu = run(sc, run_dir, nodes, a.bin, how, every_s=0.5, idle_once_stepping=False)
             if rc != 0 or s is None:
                 print(f"  MPC run failed (exit code {rc}); logs in {run_dir}")
                 failed.append(k)
