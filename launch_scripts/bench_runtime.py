@@ -119,8 +119,9 @@ def main():
         return 2
     secure = len(sys.argv) > 1
     modes = [False, True] if secure else [False]
-    if memory_monitors():
-        print(f"bench_runtime: {memory_monitors()}")
+    monitors = memory_monitors()
+    if monitors:
+        print(f"bench_runtime: {monitors}")
     for mode in modes:
         got = coordination(mode)
         if got is None:

@@ -131,8 +131,9 @@ def main():
     how = ["--secure"] if a.secure else ["--discovery", a.discovery]
     print(f"bench_scale: {time.strftime('%Y-%m-%d %H:%M')}, {os.cpu_count()} cores, load {loadavg()}; "
           f"{'secured' if a.secure else a.discovery + ' discovery'}; runs in {out}")
-    if memory_monitors():
-        print(f"bench_scale: {memory_monitors()}")
+    monitors = memory_monitors()
+    if monitors:
+        print(f"bench_scale: {monitors}")
     # A temporary folder goes at the end unless a run failed (its logs are then kept).
     failed = []
     try:
